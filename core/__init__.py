@@ -1,0 +1,24 @@
+"""OpenPortals core: portals in the empty space of a voxelized scene (Noël & Biri, ISMM 2015).
+
+Pure NumPy (plus connected-components-3d); never imports Blender. Stages, in the order
+data flows through them:
+
+- :func:`chessboard_distance` - D∞ (Definition 2)
+- :func:`opening_forest` - Ω∞ and an opening forest Ωf (Definitions 4 and 7)
+- :func:`opening_labeling`, :func:`region_roots`, :func:`forest_labeling` - LΩ, region roots, Lf (5-9)
+- :func:`extract_portals`, :func:`region_graph` - opening portals and the region graph (10-12)
+
+:func:`analyze` runs them all and is what the add-on, the command line and the tests call.
+"""
+
+from .distance import chessboard_distance
+from .labeling import ForestLabeling, forest_labeling, forest_roots, opening_labeling, region_roots
+from .opening import OpeningForest, opening_forest
+from .pipeline import AnalysisResult, analyze
+from .portals import Portal, Region, extract_portals, region_graph
+
+__all__ = [
+    "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
+    "analyze", "chessboard_distance", "extract_portals", "forest_labeling", "forest_roots",
+    "opening_forest", "opening_labeling", "region_graph", "region_roots",
+]

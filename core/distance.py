@@ -1,0 +1,113 @@
+"""D∞, the chessboard distance map (paper Definition 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import as_solid, check_border, distance_dtype
+
+
+def chessboard_distance(solid, *, border: str = "empty") -> np.ndarray:
+    """Chessboard (26-) distance from every voxel to the nearest scene voxel.
+
+    Parameters
+    ----------
+    solid : (nx, ny, nz) bool array
+        True for scene voxels (S), False for empty space (E).
+    border : {"empty", "solid"}
+        ``"empty"``: nothing outside the grid is scene (the paper's convention); the grid
+        must hold at least one scene voxel. ``"solid"``: the grid is wrapped in one layer of
+        scene voxels, so a voxel is never farther than its distance to the grid's outside.
+
+    Returns
+    -------
+    distance : (nx, ny, nz) unsigned integer array
+        ``D(x) = min_{y in S} max_i |x_i - y_i|``; 0 exactly on S.
+
+    Notes
+    -----
+    Paper Definition 2. Exact. Computed by six plane sweeps, two per axis: a sweep along
+    axis ``a`` relaxes each plane from the previous one through its 3x3 neighbourhood
+    (``D[k] = min(D[k], min3x3(D[k-1]) + 1)``). Every nearest scene voxel ``y`` of ``x``
+    has a dominant axis ``a`` with ``|x_a - y_a| = d(x, y)``, and the sweep along ``a``
+    towards ``x`` follows a 26-path that advances one plane per step, so the minimum over
+    the six sweeps is the exact distance. Each step is a handful of NumPy operations on
+    one plane; nothing is quadratic in the distance.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = np.zeros((5, 5, 1), bool); s[0, 0, 0] = True
+    >>> chessboard_distance(s)[:, :, 0]
+    array([[0, 1, 2, 3, 4],
+           [1, 1, 2, 3, 4],
+           [2, 2, 2, 3, 4],
+           [3, 3, 3, 3, 4],
+           [4, 4, 4, 4, 4]], dtype=uint8)
+    """
+    solid = as_solid(solid)
+    border = check_border(border)
+    if border == "empty" and not solid.any():
+        raise ValueError(
+            "the grid holds no scene voxel, so no distance is defined with border='empty'; "
+            "use border='solid' to treat the outside of the grid as scene"
+        )
+    dt = distance_dtype(solid.shape)
+    far = max(solid.shape)  # larger than any distance on the grid
+    dist = np.full(solid.shape, far, dtype=dt)
+    dist[solid] = 0
+    if border == "solid":
+        np.minimum(dist, _distance_to_outside(solid.shape, dt), out=dist)
+    return _relax(dist)
+
+
+def _distance_to_outside(shape, dt) -> np.ndarray:
+    """Chessboard distance to the layer of scene voxels just outside the grid."""
+    out = None
+    for axis, n in enumerate(shape):
+        idx = np.arange(n)
+        d = np.minimum(idx + 1, n - idx).astype(dt)
+        d = d.reshape([n if a == axis else 1 for a in range(3)])
+        out = d if out is None else np.minimum(out, d)
+    return np.broadcast_to(out, shape)
+
+
+def _relax(dist: np.ndarray) -> np.ndarray:
+    """Six plane sweeps (forward and back along each axis), in place."""
+    for axis in range(3):
+        if dist.shape[axis] < 2:
+            continue
+        if axis == 2:
+            # Planes across the last axis are strided badly; sweep a transposed copy.
+            work = np.ascontiguousarray(np.moveaxis(dist, 2, 0))
+            _sweep_pair(work)
+            dist[...] = np.moveaxis(work, 0, 2)
+        else:
+            _sweep_pair(np.moveaxis(dist, axis, 0))
+    return dist
+
+
+def _sweep_pair(v: np.ndarray) -> None:
+    """Forward then backward sweep of ``v`` along its first axis, in place."""
+    n = v.shape[0]
+    a = np.empty(v.shape[1:], v.dtype)
+    b = np.empty(v.shape[1:], v.dtype)
+    for order in (range(1, n), range(n - 2, -1, -1)):
+        step = 1 if order.step == 1 else -1
+        for k in order:
+            prev = v[k - step]
+            _min3x3(prev, a, b)
+            b += 1
+            np.minimum(v[k], b, out=v[k])
+
+
+def _min3x3(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """b <- minimum of p over each 3x3 neighbourhood (clipped at the plane's edges)."""
+    np.copyto(a, p)
+    if p.shape[0] > 1:
+        np.minimum(a[1:], p[:-1], out=a[1:])
+        np.minimum(a[:-1], p[1:], out=a[:-1])
+    np.copyto(b, a)
+    if p.shape[1] > 1:
+        np.minimum(b[:, 1:], a[:, :-1], out=b[:, 1:])
+        np.minimum(b[:, :-1], a[:, 1:], out=b[:, :-1])

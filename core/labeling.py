@@ -1,0 +1,190 @@
+"""Labelings of the empty space: LΩ (Definitions 5-6), region roots (8) and Lf (9)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cc3d
+import numpy as np
+
+
+def components6(values: np.ndarray) -> np.ndarray:
+    """6-connected components of voxels with equal non-zero ``values``, numbered 1..n in C order.
+
+    0 is background. This is the multi-label connected-components labeling of
+    connected-components-3d, which numbers components by their first voxel in raster
+    (C) order for a C-contiguous input.
+    """
+    vals = np.ascontiguousarray(values)
+    if vals.dtype == np.bool_:
+        vals = vals.view(np.uint8)
+    out = cc3d.connected_components(vals, connectivity=6)
+    return out.astype(np.int32, copy=False)
+
+
+def opening_labeling(opening: np.ndarray) -> np.ndarray:
+    """LΩ, the opening labeling (Definitions 5 and 6).
+
+    Each opening region is a maximal 6-connected set of empty voxels of equal opening.
+
+    Parameters
+    ----------
+    opening : (nx, ny, nz) unsigned integer array
+        Ω∞, 0 on S.
+
+    Returns
+    -------
+    (nx, ny, nz) int32 array: 0 on S, 1..n on E, numbered by first voxel in C order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> om = np.array([[[2, 2, 1, 0, 1]]], np.uint8)
+    >>> opening_labeling(om)
+    array([[[1, 1, 2, 0, 3]]], dtype=int32)
+    """
+    return components6(opening)
+
+
+def forest_roots(forest: np.ndarray, solid: np.ndarray) -> np.ndarray:
+    """Boolean mask of the roots of the opening forest in E (``Ωf(x) = x``)."""
+    own = np.arange(forest.size, dtype=forest.dtype).reshape(forest.shape)
+    return (forest == own) & ~solid
+
+
+def region_roots(opening: np.ndarray, roots: np.ndarray) -> np.ndarray:
+    """Region roots (Definition 8): 6-connected sets of forest roots of equal opening.
+
+    Returns an int32 array holding the region-root label (1..m, C order) on root voxels
+    and 0 elsewhere.
+    """
+    return components6(np.where(roots, opening, 0))
+
+
+@dataclass(frozen=True)
+class ForestLabeling:
+    """The opening-forest labeling and what the connectivity rule changed.
+
+    Attributes
+    ----------
+    labels : int32 array, 0 on S, 1..m on E; every region 6-connected.
+    definition_labels : int32 array, Lf exactly as Definition 9 gives it (regions may be
+        disconnected).
+    reassigned_voxels : int, voxels whose label the connectivity rule changed.
+    detached_parts : int, 6-connected parts of Definition 9 regions that do not hold
+        their region root.
+    """
+
+    labels: np.ndarray
+    definition_labels: np.ndarray
+    reassigned_voxels: int
+    detached_parts: int
+
+
+def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndarray,
+                    opening: np.ndarray) -> ForestLabeling:
+    """Lf, the opening-forest labeling (Definition 9), made 6-connected.
+
+    Every voxel takes the label of the region root that its forest tree hangs from.
+
+    Notes
+    -----
+    The paper states that each opening-forest region is connected. It is not always: a
+    tree of a valid opening forest (Definition 7) can reach a voxel through a ball whose
+    straight path back to the centre crosses voxels of other trees, and the tests find
+    such cases on random grids and on the paper's own line scans. The product keeps the
+    forest valid and repairs the labels with one rule: a 6-connected part of a region
+    that does not contain the region's root ("detached part") joins the neighbouring
+    region with which it shares the most 2-faces (ties: the region whose root has the
+    larger opening, then the smaller label). A part whose neighbours are all detached
+    parts waits until one of them has joined a region; then only the faces to settled
+    neighbours count. The number of voxels relabelled is reported.
+    """
+    n = forest.size
+    flat_roots = roots_labels.reshape(-1)
+    parent = forest.reshape(-1)
+    idx_dtype = np.int32 if n < 2**31 else np.int64
+    ptr = parent.astype(idx_dtype)
+    # Pointer jumping: every chain strictly increases Ω, so log2(depth) rounds suffice.
+    active = np.flatnonzero(ptr != np.arange(n, dtype=idx_dtype)).astype(idx_dtype)
+    while active.size:
+        p = ptr[active]
+        pp = ptr[p]
+        ptr[active] = pp
+        active = active[pp != ptr[pp]]
+    definition = flat_roots[ptr].reshape(forest.shape).astype(np.int32, copy=False)
+    definition = np.where(solid, 0, definition).astype(np.int32, copy=False)
+    labels, moved, parts = _connect(definition, roots_labels, opening)
+    return ForestLabeling(labels=labels, definition_labels=definition,
+                          reassigned_voxels=moved, detached_parts=parts)
+
+
+def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
+    """Merge detached parts of regions into neighbours; see :func:`forest_labeling`."""
+    comp = components6(labels)
+    ncomp = int(comp.max())
+    nlab = int(labels.max())
+    if ncomp == nlab:
+        return labels, 0, 0
+    # Label of each component, and which component holds each label's region root.
+    comp_flat = comp.reshape(-1)
+    lab_flat = labels.reshape(-1)
+    comp_label = np.zeros(ncomp + 1, np.int64)
+    comp_label[comp_flat] = lab_flat
+    anchored = np.zeros(ncomp + 1, bool)
+    rl = roots_labels.reshape(-1)
+    anchored[comp_flat[rl > 0]] = True
+    size = np.bincount(comp_flat, minlength=ncomp + 1)
+    detached = ~anchored
+    detached[0] = False
+    parts = int(detached.sum())
+    moved = int(size[detached].sum())
+    # Root opening of each label, for tie-breaking.
+    root_open = np.zeros(nlab + 1, np.int64)
+    sel = rl > 0
+    root_open[lab_flat[sel]] = opening.reshape(-1)[sel]
+    # Faces between components, where at least one side is detached.
+    pairs = []
+    for axis in range(3):
+        a = np.moveaxis(comp, axis, 0)
+        lo, hi = a[:-1].reshape(-1), a[1:].reshape(-1)
+        m = (lo != hi) & (lo > 0) & (hi > 0) & (detached[lo] | detached[hi])
+        pairs.append(np.stack([lo[m], hi[m]], 1))
+    pairs = np.concatenate(pairs)
+    pairs = np.concatenate([pairs, pairs[:, ::-1]])  # both directions
+    pairs = pairs[detached[pairs[:, 0]]]  # (detached part, neighbour component)
+    src, dst = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    target = np.arange(ncomp + 1)
+    settled = ~detached
+    while True:
+        pending = detached & ~settled
+        if not pending.any():
+            break
+        ok = pending[src] & settled[dst]
+        if not ok.any():  # cannot happen: every empty component holds a region root
+            raise RuntimeError("detached region parts with no settled neighbour")
+        s = src[ok]
+        home = _resolve(target, dst[ok])  # the anchored component each face leads to
+        key, faces = np.unique(s * (ncomp + 1) + home, return_counts=True)
+        s, home = key // (ncomp + 1), key % (ncomp + 1)
+        lab = comp_label[home]
+        # most shared faces, then the larger root opening, then the smaller label
+        order = np.lexsort((lab, -root_open[lab], -faces, s))
+        s, home = s[order], home[order]
+        first = np.ones(s.size, bool)
+        first[1:] = s[1:] != s[:-1]
+        target[s[first]] = home[first]
+        settled[s[first]] = True
+    final = comp_label[_resolve(target, np.arange(ncomp + 1))]
+    final[0] = 0
+    return final[comp].astype(np.int32), moved, parts
+
+
+def _resolve(target: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Follow merge targets to an anchored component."""
+    c = np.asarray(c)
+    while True:
+        nxt = target[c]
+        if np.array_equal(nxt, c):
+            return c
+        c = nxt

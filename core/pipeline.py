@@ -1,0 +1,110 @@
+"""One entry point for the whole analysis: distance, opening + forest, labelings, portals."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import as_solid, check_border
+from .distance import chessboard_distance
+from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
+from .opening import opening_forest
+from .portals import extract_portals, region_graph
+
+STAGES = ("distance", "opening", "labels", "portals")
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """Everything :func:`analyze` computes, in voxel units, indexed like ``solid``.
+
+    Attributes
+    ----------
+    distance : D∞ (Definition 2), 0 on S.
+    opening : Ω∞ (Definition 4), 0 on S.
+    forest : int64, flat C-order index of the parent (Definition 7); self on roots and S.
+    opening_labels : int32, LΩ (Definitions 5-6), 0 on S.
+    region_roots : int32, region-root labels (Definition 8) on root voxels, 0 elsewhere.
+    labels : int32, the regions (Definition 9 with the connectivity rule), 0 on S.
+    portals : tuple of :class:`core.Portal`, sorted by region pair (Definition 12).
+    regions : tuple of :class:`core.Region`, the region graph, in label order.
+    border : the border convention used.
+    stats : dict with seconds per stage, region and portal counts, and what the
+        connectivity rule did (``reassigned_voxels``, ``detached_parts``).
+    """
+
+    distance: np.ndarray = field(repr=False)
+    opening: np.ndarray = field(repr=False)
+    forest: np.ndarray = field(repr=False)
+    opening_labels: np.ndarray = field(repr=False)
+    region_roots: np.ndarray = field(repr=False)
+    labels: np.ndarray = field(repr=False)
+    portals: tuple = field(repr=False)
+    regions: tuple = field(repr=False)
+    border: str
+    stats: dict
+
+
+def analyze(solid, border: str = "empty") -> AnalysisResult:
+    """Run the paper's Sections 3.1-3.4 on a voxel grid.
+
+    Parameters
+    ----------
+    solid : (nx, ny, nz) array of bool (True = scene voxel S)
+        Any shape with every axis at least 1. Integer or float arrays holding only 0 and 1
+        are accepted; a non-contiguous view is copied.
+    border : {"empty", "solid"}
+        What lies outside the grid: nothing (``"empty"``, the paper's convention; the grid
+        must then hold a scene voxel) or scene (``"solid"``, as if padded by one layer of S).
+
+    Returns
+    -------
+    AnalysisResult
+
+    Examples
+    --------
+    Two rooms joined by a one-voxel door:
+
+    >>> import numpy as np
+    >>> s = np.zeros((9, 5, 5), bool); s[4] = True; s[4, 2, 2] = False
+    >>> res = analyze(s, border="solid")
+    >>> int(res.labels.max()), [p.regions for p in res.portals]
+    (3, [(1, 2), (2, 3)])
+    """
+    solid = as_solid(solid)
+    border = check_border(border)
+    times = {}
+    t = time.perf_counter()
+    dist = chessboard_distance(solid, border=border)
+    times["distance"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    of = opening_forest(dist)
+    times["opening"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    lom = opening_labeling(of.opening)
+    roots = forest_roots(of.forest, solid)
+    rr = region_roots(of.opening, roots)
+    fl = forest_labeling(of.forest, rr, solid, of.opening)
+    times["labels"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    portals = extract_portals(fl.labels)
+    regions = region_graph(fl.labels, portals, rr, of.opening)
+    times["portals"] = time.perf_counter() - t
+
+    stats = {
+        "shape": tuple(int(n) for n in solid.shape),
+        "seconds": times,
+        "regions": len(regions),
+        "portals": len(portals),
+        "opening_regions": int(lom.max()),
+        "reassigned_voxels": fl.reassigned_voxels,
+        "detached_parts": fl.detached_parts,
+    }
+    return AnalysisResult(distance=dist, opening=of.opening, forest=of.forest, opening_labels=lom,
+                          region_roots=rr, labels=fl.labels, portals=portals, regions=regions,
+                          border=border, stats=stats)
