@@ -1,0 +1,98 @@
+import numpy as np
+import pytest
+
+import core
+import grids
+import oracles
+
+
+def _analyze(solid, border):
+    return core.analyze(solid, border=border)
+
+
+@pytest.mark.parametrize("border", ["empty", "solid"])
+def test_labelings_match_definitions_on_random_grids(border):
+    detached_seen = 0
+    n = 0
+    for kind, solid in grids.cases(1200, seed=31 if border == "empty" else 32):
+        if border == "empty" and not solid.any():
+            continue
+        res = _analyze(solid, border)
+        empty = ~solid
+        # Definitions 5-6: LΩ partitions E into maximal 6-connected sets of equal opening.
+        np.testing.assert_array_equal(res.opening_labels, oracles.components(empty, res.opening))
+        # Definition 8: region roots are 6-connected sets of forest roots of equal opening.
+        own = np.arange(solid.size).reshape(solid.shape)
+        roots = (res.forest == own) & empty
+        np.testing.assert_array_equal(res.region_roots, oracles.components(roots, res.opening))
+        # Definition 9, then the connectivity rule.
+        lf = oracles.forest_labels(res.forest, res.region_roots, solid)
+        lab = res.labels
+        assert lab.dtype == np.int32 and (lab[solid] == 0).all() and (lab[empty] > 0).all()
+        changed = lab != lf
+        assert changed.sum() == res.stats["reassigned_voxels"]
+        m = int(res.region_roots.max())
+        assert lab.max() == m
+        for r in range(1, m + 1):
+            region = lab == r
+            assert oracles.is_6_connected(region), (kind, r)
+            assert region[res.region_roots == r].all()  # a region keeps its root
+        if res.stats["detached_parts"]:
+            detached_seen += 1
+            # Relabelled voxels came from parts of Definition-9 regions cut off from their root.
+            comp = oracles.components(empty, lf)
+            for c in np.unique(comp[changed]):
+                part = comp == c
+                assert not (res.region_roots[part] > 0).any()
+        n += 1
+    assert n > 1000
+
+
+def test_definition_9_regions_can_be_disconnected_and_the_rule_reconnects_them():
+    """The paper says opening-forest regions are connected. Not so: here one scene voxel in an
+    otherwise empty grid (border 'empty') gives a Definition-9 region in two 6-connected parts.
+    Found by searching random grids (3 of 2518 small grids with border 'empty')."""
+    s = np.zeros((4, 3, 7), bool)
+    s[0, 2, 2] = True
+    d = core.chessboard_distance(s)
+    of = core.opening_forest(d)
+    roots = core.forest_roots(of.forest, s)
+    rr = core.region_roots(of.opening, roots)
+    fl = core.forest_labeling(of.forest, rr, s, of.opening)
+    np.testing.assert_array_equal(fl.definition_labels, oracles.forest_labels(of.forest, rr, s))
+    split = [r for r in range(1, rr.max() + 1) if not oracles.is_6_connected(fl.definition_labels == r)]
+    assert split, "Definition 9 gave connected regions here"
+    assert fl.detached_parts >= 1 and fl.reassigned_voxels == int((fl.labels != fl.definition_labels).sum()) > 0
+    for r in range(1, rr.max() + 1):
+        assert oracles.is_6_connected(fl.labels == r)
+
+
+def test_opening_labeling_makes_false_positive_regions_that_the_forest_does_not():
+    """Paper Fig. 3: a shallow niche off a room is its own opening region (LΩ) but, being
+    covered by the room's maximal balls, belongs to the room's forest region (Lf)."""
+    s = np.ones((13, 13, 9), bool)
+    s[1:12, 1:12, 1:8] = False  # a room 11 x 11 x 7
+    s[5:8, 12, 3:6] = False  # a niche 3 wide and 1 deep in the wall at y = 12, lit by nothing
+    res = core.analyze(s, border="solid")
+    niche = np.zeros_like(s)
+    niche[5:8, 12, 3:6] = True
+    room_label_om = np.bincount(res.opening_labels[1:12, 1:12, 1:8].ravel()).argmax()
+    assert set(np.unique(res.opening_labels[niche])) != {room_label_om}  # LΩ: a separate region A
+    room_label = np.bincount(res.labels[1:12, 1:12, 1:8].ravel()).argmax()
+    assert set(np.unique(res.labels[niche])) == {room_label}  # Lf: part of the room (region B)
+    assert res.stats["opening_regions"] > res.stats["regions"]
+
+
+def test_two_rooms_joined_by_a_door_are_separated_by_portals_at_the_door():
+    s = np.zeros((21, 11, 11), bool)
+    s[10] = True
+    s[10, 4:7, 4:7] = False  # a 3 x 3 door in the wall x = 10
+    res = core.analyze(s, border="solid")
+    left = set(np.unique(res.labels[:9]))
+    right = set(np.unique(res.labels[12:]))
+    assert len(left) == 1 and len(right) == 1 and left != right
+    assert res.opening[10, 5, 5] < res.opening[5, 5, 5]
+    assert res.portals
+    for p in res.portals:  # every portal face is in the doorway: between x = 9 and x = 11, inside its frame
+        i, j, k, ax = p.faces.T
+        assert ((i >= 9) & (i <= 10)).all() and ((j >= 3) & (j <= 6)).all() and ((k >= 3) & (k <= 6)).all()

@@ -1,0 +1,82 @@
+import numpy as np
+import pytest
+
+import core
+import grids
+import oracles
+
+
+def _check(solid, border):
+    d = core.chessboard_distance(solid, border=border)
+    of = core.opening_forest(d)
+    om, centres = oracles.opening(d)
+    np.testing.assert_array_equal(of.opening, om)
+    assert of.forest.dtype == np.int64 and of.forest.shape == solid.shape
+    f = of.forest.reshape(-1)
+    dd, oo = d.reshape(-1), om.reshape(-1)
+    own = np.arange(f.size)
+    root = oo == dd
+    # Definition 7: roots point to themselves (and S voxels, where Ω = D = 0) ...
+    np.testing.assert_array_equal(f[root], own[root])
+    # ... every other voxel to the centre of a maximal ball of radius Ω(x) that contains it,
+    # and the product's rule picks the one of largest flat index.
+    nr = np.flatnonzero(~root)
+    assert centres[nr, f[nr]].all()
+    expected = np.array([np.flatnonzero(centres[x]).max() for x in nr], dtype=np.int64)
+    np.testing.assert_array_equal(f[nr], expected)
+
+
+@pytest.mark.parametrize("border", ["empty", "solid"])
+def test_opening_and_forest_match_definitions_on_random_grids(border):
+    n = 0
+    for kind, solid in grids.cases(3000, seed=21 if border == "empty" else 22):
+        if border == "empty" and not solid.any():
+            continue
+        _check(solid, border)
+        n += 1
+    assert n > 2500
+
+
+def test_opening_on_larger_rooms():
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        s = grids.make("rooms", rng, max_side=12)
+        if s.any():
+            _check(s, "empty")
+        _check(s, "solid")
+
+
+def test_pass_inputs_are_lipschitz_along_the_axes_still_to_sweep():
+    """The fast passes rely on it: D, and each partial dilation along the axes not yet swept,
+    change by at most 1 per step."""
+    from core.opening import _dilate_axis
+
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        s = grids.make(["noise", "rooms", "boxes"][_ % 3], rng, max_side=9)
+        s.flat[0] = True
+        rad = core.chessboard_distance(s).astype(np.int64)
+        todo = [2, 1, 0]
+        while todo:
+            for a in todo:
+                if rad.shape[a] > 1:
+                    assert np.abs(np.diff(rad, axis=a)).max() <= 1
+            axis = todo.pop(0)
+            r, _src = _dilate_axis(rad, axis)
+            rad = np.moveaxis(r, 0, axis).astype(np.int64)
+
+
+def test_opening_is_at_least_distance_and_zero_on_scene():
+    rng = np.random.default_rng(9)
+    s = rng.random((30, 25, 20)) < 0.05
+    d = core.chessboard_distance(s)
+    om = core.opening_forest(d).opening
+    assert (om >= d).all()
+    np.testing.assert_array_equal(om == 0, s)
+
+
+def test_opening_of_a_box_room_is_its_half_width():
+    s = np.ones((12, 9, 7), bool)
+    s[1:-1, 1:-1, 1:-1] = False  # interior 10 x 7 x 5
+    om = core.opening_forest(core.chessboard_distance(s)).opening
+    assert set(np.unique(om[~s])) == {3}  # the largest cube fitting the 5-voxel axis has radius 3
