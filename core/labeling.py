@@ -18,8 +18,8 @@ def components6(values: np.ndarray) -> np.ndarray:
     vals = np.ascontiguousarray(values)
     if vals.dtype == np.bool_:
         vals = vals.view(np.uint8)
-    out = cc3d.connected_components(vals, connectivity=6)
-    return out.astype(np.int32, copy=False)
+    out = cc3d.connected_components(vals, connectivity=6, out_dtype=np.uint32)
+    return out.view(np.int32)
 
 
 def opening_labeling(opening: np.ndarray) -> np.ndarray:
@@ -46,10 +46,10 @@ def opening_labeling(opening: np.ndarray) -> np.ndarray:
     return components6(opening)
 
 
-def forest_roots(forest: np.ndarray, solid: np.ndarray) -> np.ndarray:
-    """Boolean mask of the roots of the opening forest in E (``Ωf(x) = x``)."""
-    own = np.arange(forest.size, dtype=forest.dtype).reshape(forest.shape)
-    return (forest == own) & ~solid
+def forest_roots(opening: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """Boolean mask of the roots of the opening forest in E: ``Ωf(x) = x`` exactly where
+    ``Ω(x) = D(x)`` (Definition 7), leaving out S (where both are 0)."""
+    return (opening == distance) & (distance > 0)
 
 
 def region_roots(opening: np.ndarray, roots: np.ndarray) -> np.ndarray:
@@ -100,20 +100,23 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     parts waits until one of them has joined a region; then only the faces to settled
     neighbours count. The number of voxels relabelled is reported.
     """
-    n = forest.size
     flat_roots = roots_labels.reshape(-1)
     parent = forest.reshape(-1)
-    idx_dtype = np.int32 if n < 2**31 else np.int64
-    ptr = parent.astype(idx_dtype)
-    # Pointer jumping: every chain strictly increases Ω, so log2(depth) rounds suffice.
-    active = np.flatnonzero(ptr != np.arange(n, dtype=idx_dtype)).astype(idx_dtype)
-    while active.size:
-        p = ptr[active]
-        pp = ptr[p]
-        ptr[active] = pp
-        active = active[pp != ptr[pp]]
-    definition = flat_roots[ptr].reshape(forest.shape).astype(np.int32, copy=False)
-    definition = np.where(solid, 0, definition).astype(np.int32, copy=False)
+    # One step settles roots, scene voxels (their own parents) and children of roots.
+    definition = flat_roots[parent]
+    deep = np.flatnonzero(definition == 0)
+    deep = deep[~solid.reshape(-1)[deep]]
+    if deep.size:
+        # Pointer jumping over the rest: every chain strictly increases Ω, so log2(depth)
+        # rounds suffice.
+        ptr = parent.astype(np.int32 if forest.size < 2**31 else np.int64)
+        active = deep
+        while active.size:
+            jumped = ptr[ptr[active]]
+            ptr[active] = jumped
+            active = active[flat_roots[jumped] == 0]
+        definition[deep] = flat_roots[ptr[deep]]
+    definition = definition.reshape(forest.shape)
     labels, moved, parts = _connect(definition, roots_labels, opening)
     return ForestLabeling(labels=labels, definition_labels=definition,
                           reassigned_voxels=moved, detached_parts=parts)
@@ -126,29 +129,30 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
     nlab = int(labels.max())
     if ncomp == nlab:
         return labels, 0, 0
-    # Label of each component, and which component holds each label's region root.
-    comp_flat = comp.reshape(-1)
-    lab_flat = labels.reshape(-1)
-    comp_label = np.zeros(ncomp + 1, np.int64)
-    comp_label[comp_flat] = lab_flat
-    anchored = np.zeros(ncomp + 1, bool)
+    # The label of each anchored component (the one holding a region root), from its root.
+    cf = comp.reshape(-1)
     rl = roots_labels.reshape(-1)
-    anchored[comp_flat[rl > 0]] = True
-    size = np.bincount(comp_flat, minlength=ncomp + 1)
-    detached = ~anchored
+    sel = np.flatnonzero(rl)
+    comp_label = np.zeros(ncomp + 1, np.int64)
+    comp_label[cf[sel]] = rl[sel]
+    detached = comp_label == 0
     detached[0] = False
+    dmask = detached[comp]
     parts = int(detached.sum())
-    moved = int(size[detached].sum())
+    moved = int(dmask.sum())
     # Root opening of each label, for tie-breaking.
     root_open = np.zeros(nlab + 1, np.int64)
-    sel = rl > 0
-    root_open[lab_flat[sel]] = opening.reshape(-1)[sel]
+    root_open[rl[sel]] = opening.reshape(-1)[sel]
     # Faces between components, where at least one side is detached.
     pairs = []
     for axis in range(3):
-        a = np.moveaxis(comp, axis, 0)
-        lo, hi = a[:-1].reshape(-1), a[1:].reshape(-1)
-        m = (lo != hi) & (lo > 0) & (hi > 0) & (detached[lo] | detached[hi])
+        lo_s = tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))
+        hi_s = tuple(slice(1, None) if a == axis else slice(None) for a in range(3))
+        lo, hi = comp[lo_s], comp[hi_s]
+        m = dmask[lo_s] | dmask[hi_s]
+        m &= lo != hi
+        m &= lo > 0
+        m &= hi > 0
         pairs.append(np.stack([lo[m], hi[m]], 1))
     pairs = np.concatenate(pairs)
     pairs = np.concatenate([pairs, pairs[:, ::-1]])  # both directions
@@ -176,8 +180,9 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
         target[s[first]] = home[first]
         settled[s[first]] = True
     final = comp_label[_resolve(target, np.arange(ncomp + 1))]
-    final[0] = 0
-    return final[comp].astype(np.int32), moved, parts
+    out = labels.copy()
+    out[dmask] = final[comp[dmask]]
+    return out, moved, parts
 
 
 def _resolve(target: np.ndarray, c: np.ndarray) -> np.ndarray:

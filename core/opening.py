@@ -81,101 +81,160 @@ def opening_forest(distance: np.ndarray) -> OpeningForest:
     dist = np.asarray(distance)
     if dist.ndim != 3:
         raise ValueError(f"distance must be 3-D; got shape {dist.shape}")
-    if max(dist.shape) > _POS_MASK:
-        raise ValueError(f"grid axis longer than {_POS_MASK} voxels: {dist.shape}")
-    rad = dist
+    if max(dist.shape) >= 2**15:
+        raise ValueError(f"grid axis of {max(dist.shape)} voxels is longer than supported (32767)")
+    rmax = int(dist.max()) if dist.size else 0
+    # Pass along z, then y, then x; each works on a copy with its axis first (planes contiguous).
+    rad = np.ascontiguousarray(np.moveaxis(dist, 2, 0), dtype=np.int16)
     src = {}
-    for axis in (2, 1, 0):
-        rad_t, src_t = _dilate_axis(rad, axis)
-        rad = np.moveaxis(rad_t, 0, axis)
-        src[axis] = np.moveaxis(src_t, 0, axis)
-    opening = np.ascontiguousarray(rad).astype(dist.dtype, copy=False)
+    for axis, nxt in ((2, 1), (1, 0), (0, None)):
+        out_r, src[axis] = _dilate_axis(rad, rmax)
+        if nxt is None:
+            rad = out_r
+            break
+        natural = np.moveaxis(out_r, 0, axis)
+        del out_r
+        rad = np.ascontiguousarray(np.moveaxis(natural, nxt, 0))
+        del natural
+    opening = rad.astype(dist.dtype)
+    del rad
     forest = _centres(src, opening, dist)
     return OpeningForest(opening=opening, forest=forest)
 
 
-def _dilate_axis(rad: np.ndarray, axis: int):
-    """One separable pass: the largest ball covering each voxel along ``axis``.
+def _key_dtype(n: int, rmax: int):
+    bits = max(1, (n - 1).bit_length())
+    top = (rmax << bits) | ((1 << bits) - 1)
+    return bits, (np.uint16 if top < 2**16 else np.uint32)
 
-    Returns the new radii and, for each voxel, the position along ``axis`` of the voxel
-    that holds the winning ball, both with ``axis`` moved first.
+
+def _dilate_axis(rad: np.ndarray, rmax: int):
+    """One separable pass along axis 0 of ``rad`` (int16, C-contiguous).
+
+    Returns the radius of the largest ball covering each voxel along that axis (int16)
+    and the position along the axis of the voxel that holds it (uint16), same layout.
+    A key ``(radius << bits) | position`` orders balls by radius, then by position.
     """
-    r = np.ascontiguousarray(np.moveaxis(rad, axis, 0), dtype=np.int32)
-    n = r.shape[0]
-    r2 = r.reshape(n, -1)
-    keys = (r2.astype(np.uint32) << _POS_BITS) | np.arange(n, dtype=np.uint32)[:, None]
-    fwd = _half_pass(keys, r2)
-    bwd = _half_pass(keys[::-1], r2[::-1])[::-1]
-    np.maximum(fwd, bwd, out=fwd)
-    shape = r.shape
-    out_r = (fwd >> _POS_BITS).astype(np.uint16).reshape(shape)
-    out_src = (fwd & _POS_MASK).astype(np.uint16).reshape(shape)
+    n = rad.shape[0]
+    r2 = rad.reshape(n, -1)
+    bits, kdt = _key_dtype(n, rmax)
+    keys = np.left_shift(r2, bits, dtype=kdt, casting="unsafe")
+    keys |= np.arange(n, dtype=kdt)[:, None]
+    best = _half_pass(keys, r2)
+    # The other half is the same sweep on the reversed lines (contiguous copies keep the
+    # flat index arithmetic of the scatter simple).
+    other = _half_pass(keys[::-1].copy(), r2[::-1].copy())[::-1]
+    del keys
+    np.maximum(best, other, out=best)
+    del other
+    out_r = np.right_shift(best, bits).astype(np.int16).reshape(rad.shape)
+    best &= (1 << bits) - 1
+    out_src = best.astype(np.uint16, copy=False).reshape(rad.shape)
     return out_r, out_src
 
 
 def _half_pass(keys: np.ndarray, r: np.ndarray) -> np.ndarray:
     """``out[i] = max {keys[j] : j <= i < j + r[j]}`` along axis 0 of (n, P) arrays.
 
-    ``r`` must be 1-Lipschitz along axis 0. Returns a new C-ordered (n, P) array in the
-    order of the input views (which may run backwards).
+    ``r`` must be 1-Lipschitz along axis 0; ``keys[j]`` must order like ``r[j]``. Both
+    C-contiguous. Returns a new (n, P) array.
+
+    Block structure: a block opens at the first voxel not covered by the ball that
+    opened the previous block, so every ball alive at ``i`` either lies in ``i``'s block
+    (a running maximum since the block opened) or in the block before, which it
+    outlives; those are collected where they die and spread back by a running maximum.
     """
     n, p = keys.shape
-    best = np.empty((n, p), np.uint32)
-    block_start = np.empty((n, p), bool)
-    outlives = np.empty((n, p), bool)
-    block_end = np.zeros(p, np.int32)  # where the ball that opened the current block ends
-    end_prev = np.full(p, -1, np.int32)
-    run = np.zeros(p, np.uint32)
-    end = np.empty(p, np.int32)
-    nxt = np.empty(p, np.int32)
-    tmp = np.empty(p, bool)
+    kdt = keys.dtype
+    best = np.empty((n, p), kdt)
+    opens = np.empty((n, p), bool)  # a block opens here
+    outlive = np.empty((n, p), bool)  # the ball outlives its block and may matter after it
+    block_end = np.zeros(p, np.int16)  # where the ball that opened the current block ends
+    end = np.empty(p, np.int16)
+    end_prev = np.full(p, -1, np.int16)
+    nxt = np.empty(p, np.int16)
+    cont = np.empty(p, bool)
+    t = np.empty(p, bool)
+    zero = np.zeros(p, kdt)
     for k in range(n):
         rk = r[k]
         np.add(rk, k, out=end)
-        new = block_start[k]
+        new = opens[k]
         np.less_equal(block_end, k, out=new)
+        np.logical_not(new, out=cont)
         np.maximum(end, k + 1, out=nxt)
-        np.copyto(block_end, nxt, where=new)
-        np.maximum(run, keys[k], out=run)
-        np.copyto(run, keys[k], where=new)
-        best[k] = run
-        # A ball outlives its block when it ends after the next block starts; of a run of
-        # balls with the same end only the first (the largest) matters.
-        o = outlives[k]
+        np.multiply(nxt, new, out=nxt)
+        np.maximum(block_end, nxt, out=block_end)
+        bk = best[k]
+        np.multiply(best[k - 1] if k else zero, cont, out=bk)
+        np.maximum(bk, keys[k], out=bk)
+        # A ball outlives its block when it ends after the next block opens; of a run of
+        # balls with the same end only the first (the largest) can matter.
+        o = outlive[k]
         np.greater(end, block_end, out=o)
-        np.not_equal(end, end_prev, out=tmp)
-        o &= tmp
+        np.not_equal(end, end_prev, out=t)
+        o &= t
         end_prev, end = end, end_prev
+    # ... and only if no later ball of its block is at least as large (that one lives longer).
+    run = zero.copy()
+    for k in range(n - 1, -1, -1):
+        np.greater(keys[k], run, out=t)
+        outlive[k] &= t
+        np.maximum(run, keys[k], out=run)
+        np.logical_not(opens[k], out=cont)
+        np.multiply(run, cont, out=run)
     # Each outliving ball is dropped where it dies, inside the next block.
-    kk, pp = np.nonzero(outlives)
-    dies = kk + r[kk, pp] - 1
-    late = np.zeros((n, p), np.uint32)
-    inside = dies < n  # distinct ends give distinct places
-    late[dies[inside], pp[inside]] = keys[kk[inside], pp[inside]]
-    off = ~inside  # balls that run off the end of the line: the last voxel is where they die
-    if off.any():
-        np.maximum.at(late, (np.full(int(off.sum()), n - 1), pp[off]), keys[kk[off], pp[off]])
+    flat = np.flatnonzero(outlive)
+    del outlive
+    late = np.zeros((n, p), kdt)
+    if flat.size:
+        vals = keys.reshape(-1)[flat]
+        flat += (r.reshape(-1)[flat].astype(np.intp) - 1) * p
+        inside = flat < n * p  # distinct ends give distinct places
+        late.reshape(-1)[flat[inside]] = vals[inside]
+        off = ~inside  # balls that run off the end of the line die at its last voxel
+        if off.any():
+            np.maximum.at(late[n - 1], flat[off] % p, vals[off])
     # Backward running maximum of the late balls, restarting at each block start.
     run[...] = 0
     for k in range(n - 1, -1, -1):
         np.maximum(run, late[k], out=run)
         np.maximum(best[k], run, out=best[k])
         if k:
-            run[block_start[k]] = 0
+            np.logical_not(opens[k], out=cont)
+            np.multiply(run, cont, out=run)
     return best
 
 
 def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
-    """Compose the per-pass source positions into the flat index of each voxel's parent."""
+    """Compose the per-pass source positions into the flat index of each voxel's parent.
+
+    ``src[a]`` is in the layout of the pass along ``a`` (axis ``a`` first, the others in
+    order): the voxel (c0, x1, x2) got its ball along y from (c0, c1, x2), which got it
+    along z from (c0, c1, c2).
+    """
     n0, n1, n2 = opening.shape
-    i1 = np.arange(n1).reshape(1, n1, 1)
-    i2 = np.arange(n2).reshape(1, 1, n2)
-    c0 = src[0].astype(np.intp)
-    c1 = src[1][c0, i1, i2].astype(np.intp)
-    c2 = src[2][c0, c1, i2].astype(np.intp)
-    forest = (c0 * n1 + c1) * n2 + c2
-    forest = forest.astype(np.int64, copy=False)
-    own = np.arange(opening.size, dtype=np.int64).reshape(opening.shape)
-    root = opening == dist  # includes S, where both are 0
-    forest[root] = own[root]
+    i1 = np.arange(n1, dtype=np.int64).reshape(1, n1, 1)
+    i2 = np.arange(n2, dtype=np.int64).reshape(1, 1, n2)
+    forest = src.pop(0).astype(np.int64)  # c0, natural layout (pass along x had x first)
+    c0 = forest.astype(np.uint16)
+    # c1 = src1[x1, c0, x2]
+    forest *= n2
+    forest += i1 * (n0 * n2) + i2
+    c1 = src.pop(1).reshape(-1)[forest]
+    # c2 = src2[x2, c0, c1]
+    np.multiply(c0, n1, out=forest, dtype=np.int64, casting="unsafe")
+    forest += c1
+    forest += i2 * (n0 * n1)
+    c2 = src.pop(2).reshape(-1)[forest]
+    # flat index (c0 * n1 + c1) * n2 + c2
+    np.multiply(c0, n1, out=forest, dtype=np.int64, casting="unsafe")
+    del c0
+    forest += c1
+    del c1
+    forest *= n2
+    forest += c2
+    del c2
+    root = np.flatnonzero(opening.reshape(-1) == dist.reshape(-1))  # includes S, where both are 0
+    forest.reshape(-1)[root] = root
     return forest

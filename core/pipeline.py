@@ -86,7 +86,7 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
 
     t = time.perf_counter()
     lom = opening_labeling(of.opening)
-    roots = forest_roots(of.forest, solid)
+    roots = forest_roots(of.opening, dist)
     rr = region_roots(of.opening, roots)
     fl = forest_labeling(of.forest, rr, solid, of.opening)
     times["labels"] = time.perf_counter() - t

@@ -56,7 +56,7 @@ def test_definition_9_regions_can_be_disconnected_and_the_rule_reconnects_them()
     s[0, 2, 2] = True
     d = core.chessboard_distance(s)
     of = core.opening_forest(d)
-    roots = core.forest_roots(of.forest, s)
+    roots = core.forest_roots(of.opening, d)
     rr = core.region_roots(of.opening, roots)
     fl = core.forest_labeling(of.forest, rr, s, of.opening)
     np.testing.assert_array_equal(fl.definition_labels, oracles.forest_labels(of.forest, rr, s))

@@ -62,7 +62,8 @@ def test_pass_inputs_are_lipschitz_along_the_axes_still_to_sweep():
                 if rad.shape[a] > 1:
                     assert np.abs(np.diff(rad, axis=a)).max() <= 1
             axis = todo.pop(0)
-            r, _src = _dilate_axis(rad, axis)
+            first = np.ascontiguousarray(np.moveaxis(rad, axis, 0), dtype=np.int16)
+            r, _src = _dilate_axis(first, int(rad.max()))
             rad = np.moveaxis(r, 0, axis).astype(np.int64)
 
 
