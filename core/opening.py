@@ -118,18 +118,30 @@ def _dilate_axis(rad: np.ndarray, rmax: int):
     n = rad.shape[0]
     r2 = rad.reshape(n, -1)
     bits, kdt = _key_dtype(n, rmax)
+    pos = np.arange(n, dtype=kdt)[:, None]
     keys = np.left_shift(r2, bits, dtype=kdt, casting="unsafe")
-    keys |= np.arange(n, dtype=kdt)[:, None]
-    best = _half_pass(keys, r2)
-    # The other half is the same sweep on the reversed lines (contiguous copies keep the
-    # flat index arithmetic of the scatter simple).
-    other = _half_pass(keys[::-1].copy(), r2[::-1].copy())[::-1]
-    del keys
-    np.maximum(best, other, out=best)
-    del other
-    out_r = np.right_shift(best, bits).astype(np.int16).reshape(rad.shape)
-    best &= (1 << bits) - 1
-    out_src = best.astype(np.uint16, copy=False).reshape(rad.shape)
+    keys |= pos
+    fwd = _half_pass(keys, r2)
+    # The other half is the same sweep on the reversed lines, with positions counted from
+    # the far end, so that there too the maximum picks the nearest of equal balls.
+    # (Contiguous copies keep the flat index arithmetic of the scatter simple.)
+    r_rev = r2[::-1].copy()
+    np.left_shift(r_rev, bits, out=keys, casting="unsafe")
+    keys |= pos
+    bwd = _half_pass(keys, r_rev)[::-1]
+    del keys, r_rev
+    mask = (1 << bits) - 1
+    rf = np.right_shift(fwd, bits)
+    rb = np.right_shift(bwd, bits)
+    here = np.arange(n, dtype=np.int32)[:, None]
+    jf = (fwd & mask).astype(np.int32)
+    jb = (n - 1) - (bwd & mask).astype(np.int32)
+    del fwd, bwd
+    # Larger ball first; between equal balls the nearer centre; at equal distance the
+    # one further along the axis.
+    take_b = (rb > rf) | ((rb == rf) & ((jb - here) <= (here - jf)))
+    out_r = np.where(take_b, rb, rf).astype(np.int16).reshape(rad.shape)
+    out_src = np.where(take_b, jb, jf).astype(np.uint16).reshape(rad.shape)
     return out_r, out_src
 
 
@@ -174,6 +186,8 @@ def _half_pass(keys: np.ndarray, r: np.ndarray) -> np.ndarray:
         np.greater(end, block_end, out=o)
         np.not_equal(end, end_prev, out=t)
         o &= t
+        np.less(block_end, n, out=t)  # a next block exists on this line
+        o &= t
         end_prev, end = end, end_prev
     # ... and only if no later ball of its block is at least as large (that one lives longer).
     run = zero.copy()
@@ -192,7 +206,7 @@ def _half_pass(keys: np.ndarray, r: np.ndarray) -> np.ndarray:
         flat += (r.reshape(-1)[flat].astype(np.intp) - 1) * p
         inside = flat < n * p  # distinct ends give distinct places
         late.reshape(-1)[flat[inside]] = vals[inside]
-        off = ~inside  # balls that run off the end of the line die at its last voxel
+        off = ~inside  # balls that run off the end of the line die at its last voxel (in the next block)
         if off.any():
             np.maximum.at(late[n - 1], flat[off] % p, vals[off])
     # Backward running maximum of the late balls, restarting at each block start.

@@ -48,23 +48,37 @@ def test_labelings_match_definitions_on_random_grids(border):
     assert n > 1000
 
 
+def _max_index_forest(solid):
+    """Another valid opening forest (Definition 7): the centre of largest flat index."""
+    d = oracles.distance(solid)
+    om, centres = oracles.opening(d)
+    f = np.arange(solid.size)
+    nonroot = np.flatnonzero(om.reshape(-1) != d.reshape(-1))
+    for x in nonroot:
+        f[x] = np.flatnonzero(centres[x]).max()
+    return d, om, f.reshape(solid.shape).astype(np.int64)
+
+
 def test_definition_9_regions_can_be_disconnected_and_the_rule_reconnects_them():
-    """The paper says opening-forest regions are connected. Not so: here one scene voxel in an
-    otherwise empty grid (border 'empty') gives a Definition-9 region in two 6-connected parts.
-    Found by searching random grids (3 of 2518 small grids with border 'empty')."""
+    """The paper says opening-forest regions are connected. Not for every valid forest: with
+    the largest-index centre as parent, one scene voxel in an otherwise empty grid (border
+    'empty') gives a Definition-9 region in two 6-connected parts (found by searching random
+    grids). The product's nearest-centre forest does not split here, and the rule repairs
+    any forest that does."""
     s = np.zeros((4, 3, 7), bool)
     s[0, 2, 2] = True
-    d = core.chessboard_distance(s)
-    of = core.opening_forest(d)
-    roots = core.forest_roots(of.opening, d)
-    rr = core.region_roots(of.opening, roots)
-    fl = core.forest_labeling(of.forest, rr, s, of.opening)
-    np.testing.assert_array_equal(fl.definition_labels, oracles.forest_labels(of.forest, rr, s))
+    d, om, forest = _max_index_forest(s)
+    roots = core.forest_roots(om, d)
+    rr = core.region_roots(om, roots)
+    fl = core.forest_labeling(forest, rr, s, om)
+    np.testing.assert_array_equal(fl.definition_labels, oracles.forest_labels(forest, rr, s))
     split = [r for r in range(1, rr.max() + 1) if not oracles.is_6_connected(fl.definition_labels == r)]
     assert split, "Definition 9 gave connected regions here"
     assert fl.detached_parts >= 1 and fl.reassigned_voxels == int((fl.labels != fl.definition_labels).sum()) > 0
     for r in range(1, rr.max() + 1):
         assert oracles.is_6_connected(fl.labels == r)
+    # The product's own forest keeps every region of this grid connected.
+    assert core.analyze(s).stats["reassigned_voxels"] == 0
 
 
 def test_opening_labeling_makes_false_positive_regions_that_the_forest_does_not():

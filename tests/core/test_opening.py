@@ -19,11 +19,18 @@ def _check(solid, border):
     # Definition 7: roots point to themselves (and S voxels, where Ω = D = 0) ...
     np.testing.assert_array_equal(f[root], own[root])
     # ... every other voxel to the centre of a maximal ball of radius Ω(x) that contains it,
-    # and the product's rule picks the one of largest flat index.
+    # and the product's rule picks the nearest: smallest |dx|, then |dy|, then |dz|, each
+    # tie going to the larger coordinate.
     nr = np.flatnonzero(~root)
     assert centres[nr, f[nr]].all()
-    expected = np.array([np.flatnonzero(centres[x]).max() for x in nr], dtype=np.int64)
-    np.testing.assert_array_equal(f[nr], expected)
+    xyz = oracles.coords(solid.shape)
+    expected = []
+    for x in nr:
+        c = xyz[np.flatnonzero(centres[x])]
+        gap = np.abs(c - xyz[x])
+        order = np.lexsort((-c[:, 2], gap[:, 2], -c[:, 1], gap[:, 1], -c[:, 0], gap[:, 0]))
+        expected.append(np.ravel_multi_index(tuple(c[order[0]]), solid.shape))
+    np.testing.assert_array_equal(f[nr], np.array(expected, dtype=np.int64))
 
 
 @pytest.mark.parametrize("border", ["empty", "solid"])
