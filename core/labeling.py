@@ -107,15 +107,18 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     deep = np.flatnonzero(definition == 0)
     deep = deep[~solid.reshape(-1)[deep]]
     if deep.size:
-        # Pointer jumping over the rest: every chain strictly increases Ω, so log2(depth)
-        # rounds suffice.
-        ptr = parent.astype(np.int32 if forest.size < 2**31 else np.int64)
-        active = deep
-        while active.size:
-            jumped = ptr[ptr[active]]
-            ptr[active] = jumped
-            active = active[flat_roots[jumped] == 0]
-        definition[deep] = flat_roots[ptr[deep]]
+        # Follow the chains of the rest: every step strictly increases Ω and most chains
+        # are a step or two long, so this touches few voxels more than once.
+        deep = deep.astype(np.int32 if forest.size < 2**31 else np.int64)
+        cur = parent[parent[deep]]
+        todo = np.arange(deep.size)
+        while True:
+            lab = flat_roots[cur[todo]]
+            definition[deep[todo]] = lab
+            todo = todo[lab == 0]
+            if not todo.size:
+                break
+            cur[todo] = parent[cur[todo]]
     definition = definition.reshape(forest.shape)
     labels, moved, parts = _connect(definition, roots_labels, opening)
     return ForestLabeling(labels=labels, definition_labels=definition,

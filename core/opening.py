@@ -130,18 +130,30 @@ def _dilate_axis(rad: np.ndarray, rmax: int):
     keys |= pos
     bwd = _half_pass(keys, r_rev)[::-1]
     del keys, r_rev
-    mask = (1 << bits) - 1
-    rf = np.right_shift(fwd, bits)
-    rb = np.right_shift(bwd, bits)
-    here = np.arange(n, dtype=np.int32)[:, None]
-    jf = (fwd & mask).astype(np.int32)
-    jb = (n - 1) - (bwd & mask).astype(np.int32)
-    del fwd, bwd
     # Larger ball first; between equal balls the nearer centre; at equal distance the
-    # one further along the axis.
-    take_b = (rb > rf) | ((rb == rf) & ((jb - here) <= (here - jf)))
-    out_r = np.where(take_b, rb, rf).astype(np.int16).reshape(rad.shape)
-    out_src = np.where(take_b, jb, jf).astype(np.uint16).reshape(rad.shape)
+    # one further along the axis. Small types keep the temporaries small.
+    mask = (1 << bits) - 1
+    rf = np.right_shift(fwd, bits).astype(np.int16)
+    rb = np.right_shift(bwd, bits).astype(np.int16)
+    take_b = rb > rf
+    tie = rb == rf
+    np.maximum(rf, rb, out=rf)
+    del rb
+    out_r = rf.reshape(rad.shape)
+    jf = (fwd & mask).astype(np.int16)
+    del fwd
+    jb = (bwd & mask).astype(np.int16)
+    del bwd
+    np.subtract(n - 1, jb, out=jb)
+    here = np.arange(n, dtype=np.int16)[:, None]
+    gap_b = jb - here
+    gap_f = here - jf
+    tie &= gap_b <= gap_f
+    del gap_b, gap_f
+    take_b |= tie
+    del tie
+    np.copyto(jf, jb, where=take_b)
+    out_src = jf.view(np.uint16).reshape(rad.shape)
     return out_r, out_src
 
 

@@ -74,9 +74,11 @@ def extract_portals(labels: np.ndarray) -> tuple:
     for axis in range(3):
         if lab.shape[axis] < 2:
             continue
-        lo = np.take(lab, np.arange(lab.shape[axis] - 1), axis=axis)
-        hi = np.take(lab, np.arange(1, lab.shape[axis]), axis=axis)
-        m = (lo != hi) & (lo > 0) & (hi > 0)
+        lo = lab[tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))]
+        hi = lab[tuple(slice(1, None) if a == axis else slice(None) for a in range(3))]
+        m = lo != hi
+        m &= lo > 0
+        m &= hi > 0
         ijk = np.argwhere(m)
         if not len(ijk):
             continue
