@@ -1,0 +1,153 @@
+"""Synthetic voxel scenes for the demo, the tests and the benchmarks.
+
+Both scenes are boolean grids (True = scene voxel S), axes (x, y, z) with z up, laid out
+in fractions of the grid size so that the same rooms appear at every resolution.
+Everything is deterministic for a given ``seed``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _box(grid: np.ndarray, lo, hi) -> None:
+    """Fill the voxels [lo, hi) (clipped to the grid) with scene."""
+    sl = tuple(slice(max(0, int(a)), max(0, min(n, int(b)))) for a, b, n in zip(lo, hi, grid.shape))
+    grid[sl] = True
+
+
+def _table(grid, x0, x1, y0, y1, height, top, leg) -> None:
+    """A table top at ``height`` (thickness ``top``) on four ``leg`` x ``leg`` legs."""
+    _box(grid, (x0, y0, height), (x1, y1, height + top))
+    for x in (x0, x1 - leg):
+        for y in (y0, y1 - leg):
+            _box(grid, (x, y, 0), (x + leg, y + leg, height))
+
+
+def two_rooms(n: int, *, seed: int = 0) -> np.ndarray:
+    """Two furnished rooms joined by a narrow door, as an (n, n, n // 2) scene grid.
+
+    Parameters
+    ----------
+    n : int, at least 16
+        Grid size along x and y; the height (z) is ``n // 2``.
+    seed : int
+        Jitters the furniture and the door by a few hundredths of ``n``; the same seed
+        always gives the same grid.
+
+    Returns
+    -------
+    (n, n, n // 2) bool array, True = scene voxel.
+
+    Notes
+    -----
+    A closed outer shell (walls, floor at z = 0, ceiling) of thickness
+    ``t = max(1, n // 64)``; a dividing wall across x near ``0.55 n`` with a door
+    ``max(2, n // 32)`` voxels wide (4 at n = 128) and about 60 % of the height; in
+    the first room a table on four legs, a box and a pillar, in the second room a
+    lower table, two boxes and two pillars. Positions are fractions of ``n``, so the
+    layout is the same at every resolution and the features scale with ``n``. The
+    shell lies on the grid's boundary voxels, so ``border="empty"`` and
+    ``border="solid"`` give the same analysis.
+
+    Examples
+    --------
+    >>> g = two_rooms(32)
+    >>> g.shape, g.dtype
+    ((32, 32, 16), dtype('bool'))
+    >>> bool(g[0].all() and g[:, :, 0].all())  # closed shell
+    True
+    >>> bool((two_rooms(32, seed=3) == two_rooms(32, seed=3)).all())
+    True
+    """
+    if int(n) != n or n < 16:
+        raise ValueError(f"two_rooms needs n >= 16; got {n!r}")
+    n = int(n)
+    h = n // 2
+    rng = np.random.default_rng(seed)
+
+    def j(frac, spread=0.02):  # a jittered fraction of n, in voxels
+        return int(round((frac + rng.uniform(-spread, spread)) * n))
+
+    t = max(1, n // 64)
+    g = np.zeros((n, n, h), bool)
+    # outer shell
+    _box(g, (0, 0, 0), (t, n, h)); _box(g, (n - t, 0, 0), (n, n, h))
+    _box(g, (0, 0, 0), (n, t, h)); _box(g, (0, n - t, 0), (n, n, h))
+    _box(g, (0, 0, 0), (n, n, t)); _box(g, (0, 0, h - t), (n, n, h))
+    # dividing wall with a door
+    wx = j(0.55, 0.01)
+    _box(g, (wx, 0, 0), (wx + t, n, h))
+    door_w = max(2, n // 32)
+    dy = j(0.30)
+    door_h = max(2, int(round(0.6 * h)))
+    g[wx:wx + t, dy:dy + door_w, t:t + door_h] = False
+    leg = max(1, n // 64)
+    top = max(1, n // 64)
+    # room 1 (x < wx): a table, a box, a pillar
+    _table(g, j(0.15), j(0.40), j(0.55), j(0.80), t + int(0.30 * h), top, leg)
+    _box(g, (j(0.08), j(0.10), 0), (j(0.20), j(0.22), t + int(0.25 * h)))
+    px, py, pw = j(0.35), j(0.25), max(1, n // 24)
+    _box(g, (px, py, 0), (px + pw, py + pw, h))
+    # room 2 (x > wx): a low table, two boxes, two pillars
+    _table(g, j(0.68), j(0.88), j(0.20), j(0.38), t + int(0.22 * h), top, leg)
+    _box(g, (j(0.80), j(0.70), 0), (j(0.92), j(0.90), t + int(0.40 * h)))
+    _box(g, (j(0.62), j(0.82), 0), (j(0.70), j(0.90), t + int(0.15 * h)))
+    for fx, fy in ((0.72, 0.55), (0.85, 0.50)):
+        px, py = j(fx), j(fy)
+        _box(g, (px, py, 0), (px + pw, py + pw, h))
+    return g
+
+
+def ajar_door_grid(shape=(72, 118, 28), *, angle: float = 12.0) -> np.ndarray:
+    """A voxel scene in the spirit of the paper's Ajar Door (Fig. 1), z up.
+
+    Parameters
+    ----------
+    shape : (nx, ny, nz), default (72, 118, 28), the paper's grid resolution.
+    angle : float, degrees the door is open (0 = closed).
+
+    Returns
+    -------
+    bool array of ``shape``, True = scene voxel.
+
+    Notes
+    -----
+    A closed box split across y at about 0.62 ny into a main room (with a table on
+    four legs) and a back room (with a box). The doorway in the dividing wall is about
+    a quarter of nx wide; a door panel hinged on its left jamb swings ``angle``
+    degrees into the back room, leaving a narrow wedge of empty space between its free
+    edge and the right jamb (two or three voxels at the default size).
+
+    Examples
+    --------
+    >>> g = ajar_door_grid()
+    >>> g.shape
+    (72, 118, 28)
+    >>> import cc3d
+    >>> [int(cc3d.connected_components(~ajar_door_grid(angle=a), connectivity=6).max()) for a in (0.0, 12.0)]
+    [2, 1]
+    """
+    nx, ny, nz = (int(v) for v in shape)
+    if min(nx, ny, nz) < 8:
+        raise ValueError(f"ajar_door_grid needs every axis >= 8; got {shape!r}")
+    g = np.zeros((nx, ny, nz), bool)
+    _box(g, (0, 0, 0), (1, ny, nz)); _box(g, (nx - 1, 0, 0), (nx, ny, nz))
+    _box(g, (0, 0, 0), (nx, 1, nz)); _box(g, (0, ny - 1, 0), (nx, ny, nz))
+    _box(g, (0, 0, 0), (nx, ny, 1)); _box(g, (0, 0, nz - 1), (nx, ny, nz))
+    wy = int(round(0.62 * ny))
+    _box(g, (0, wy, 0), (nx, wy + 2, nz))
+    d0, d1 = int(round(0.40 * nx)), int(round(0.65 * nx))
+    dh = int(round(0.8 * nz))
+    g[d0:d1, wy:wy + 2, 1:dh] = False
+    # door panel: a 1-voxel-thick slab from the hinge (d0, wy + 1) rotated into the back room
+    a = np.deg2rad(angle)
+    length = d1 - d0
+    for s in np.linspace(0.0, length - 0.5, 4 * length):
+        x = d0 + s * np.cos(a)
+        y = wy + 1 + s * np.sin(a)
+        g[int(np.floor(x)), int(np.floor(y)), 1:dh] = True
+    # main room: a table; back room: a box
+    _table(g, int(0.20 * nx), int(0.55 * nx), int(0.20 * ny), int(0.40 * ny), int(0.35 * nz), 1, 1)
+    _box(g, (int(0.65 * nx), int(0.80 * ny), 0), (int(0.85 * nx), int(0.92 * ny), int(0.30 * nz)))
+    return g
