@@ -1,0 +1,227 @@
+// A single-thread C++ yardstick for bench/bench_core.py; never shipped, never imported.
+//
+//   reference NX NY NZ GRID.raw OUTDIR [--trees]
+//
+// GRID.raw: NX*NY*NZ bytes, 1 = scene voxel, C order (z fastest). Writes OUTDIR/D.raw and
+// OUTDIR/O.raw (uint16) and OUTDIR/F.raw (int64 flat parent index), and prints one JSON line
+// with its own stage timings. Nothing outside the grid is scene (the paper's convention).
+//
+// Distance: the two-pass chamfer transform with the 3x3x3 chessboard mask (unit weights),
+// exact for D∞. Opening and forest: the paper's Algorithm 1, with Algorithm 2 (dilateLine)
+// written as in the paper, its deque kept in a plain array (pushes only at the back, so one
+// line never needs more than N slots). With --trees it also counts the trees of the forest
+// whose voxels are not 6-connected.
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+using i64 = long long;
+using u16 = std::uint16_t;
+
+static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// ---- distance: two raster passes over the 26-neighbourhood --------------------------------
+static void chamfer(const std::vector<unsigned char>& solid, std::vector<u16>& D, int nx, int ny, int nz) {
+    const u16 INF = 65535;
+    const i64 sy = nz, sx = (i64)ny * nz;
+    for (i64 v = 0; v < (i64)D.size(); ++v) D[v] = solid[v] ? 0 : INF;
+    // forward pass: the 13 neighbours that come before a voxel in raster order
+    for (int x = 0; x < nx; ++x)
+        for (int y = 0; y < ny; ++y)
+            for (int z = 0; z < nz; ++z) {
+                i64 v = x * sx + y * sy + z;
+                u16 best = D[v];
+                if (best == 0) continue;
+                for (int dx = -1; dx <= 0; ++dx)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dz = -1; dz <= 1; ++dz) {
+                            if (dx == 0 && (dy > 0 || (dy == 0 && dz >= 0))) continue;
+                            int a = x + dx, b = y + dy, c = z + dz;
+                            if (a < 0 || b < 0 || b >= ny || c < 0 || c >= nz) continue;
+                            u16 d = D[a * sx + b * sy + c];
+                            if (d != INF && d + 1 < best) best = d + 1;
+                        }
+                D[v] = best;
+            }
+    // backward pass: the 13 neighbours that come after it
+    for (int x = nx - 1; x >= 0; --x)
+        for (int y = ny - 1; y >= 0; --y)
+            for (int z = nz - 1; z >= 0; --z) {
+                i64 v = x * sx + y * sy + z;
+                u16 best = D[v];
+                if (best == 0) continue;
+                for (int dx = 0; dx <= 1; ++dx)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dz = -1; dz <= 1; ++dz) {
+                            if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
+                            int a = x + dx, b = y + dy, c = z + dz;
+                            if (a >= nx || b < 0 || b >= ny || c < 0 || c >= nz) continue;
+                            u16 d = D[a * sx + b * sy + c];
+                            if (d != INF && d + 1 < best) best = d + 1;
+                        }
+                D[v] = best;
+            }
+}
+
+// ---- Algorithm 2 -------------------------------------------------------------------------
+struct Ball {
+    int index;
+    int radius;
+    i64 center;
+    int end;
+};
+
+// dilateLine(R[N], C[N]) on the elements R[0], R[step], ..., R[(N-1)*step].
+static void dilate_line(u16* R, i64* C, int N, int step, std::vector<Ball>& q) {
+    int head = 0, tail = 0;  // the deque is q[head..tail)
+    for (int i = 0; i < N; ++i) {
+        u16& r = R[(i64)i * step];
+        i64& c = C[(i64)i * step];
+        Ball current{i, r, c, i + r};
+        if (current.radius == 0) {
+            head = tail = 0;
+        } else if (head < tail && i == q[head].end) {
+            ++head;
+        }
+        if (head == tail) {
+            head = tail = 0;
+            q[tail++] = current;
+        } else {
+            if (current.radius >= q[head].radius) {
+                head = tail = 0;
+                q[tail++] = current;
+            } else {
+                while (current.radius >= q[tail - 1].radius) --tail;
+                if (q[tail - 1].end < current.end) q[tail++] = current;
+            }
+        }
+        r = (u16)q[head].radius;
+        c = q[head].center;
+    }
+}
+
+// ---- Algorithm 1 -------------------------------------------------------------------------
+static void opening_forest(std::vector<u16>& R, std::vector<i64>& C, int nx, int ny, int nz) {
+    const i64 sy = nz, sx = (i64)ny * nz;
+    for (i64 v = 0; v < (i64)C.size(); ++v) C[v] = v;
+    int nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
+    std::vector<Ball> q(nmax);
+    std::vector<u16> lr(nmax);
+    std::vector<i64> lc(nmax);
+    // Lines along x and y are strided; each is copied into a contiguous buffer, dilated
+    // forward then backward, and copied back. Lines along z are contiguous already.
+    auto strided = [&](i64 base, i64 stride, int n) {
+        for (int i = 0; i < n; ++i) { lr[i] = R[base + i * stride]; lc[i] = C[base + i * stride]; }
+        dilate_line(lr.data(), lc.data(), n, 1, q);
+        dilate_line(lr.data() + (n - 1), lc.data() + (n - 1), n, -1, q);
+        for (int i = 0; i < n; ++i) { R[base + i * stride] = lr[i]; C[base + i * stride] = lc[i]; }
+    };
+    for (int y = 0; y < ny; ++y)
+        for (int z = 0; z < nz; ++z) strided(y * sy + z, sx, nx);
+    for (int x = 0; x < nx; ++x)
+        for (int z = 0; z < nz; ++z) strided(x * sx + z, sy, ny);
+    for (int x = 0; x < nx; ++x)
+        for (int y = 0; y < ny; ++y) {
+            i64 base = x * sx + y * sy;
+            dilate_line(&R[base], &C[base], nz, 1, q);
+            dilate_line(&R[base + nz - 1], &C[base + nz - 1], nz, -1, q);
+        }
+}
+
+// ---- trees that are not 6-connected ------------------------------------------------------
+static void count_trees(const std::vector<unsigned char>& solid, const std::vector<i64>& F, int nx, int ny,
+                        int nz, i64& roots, i64& disconnected, i64& extra_parts) {
+    const i64 n = (i64)F.size(), sy = nz, sx = (i64)ny * nz;
+    std::vector<i64> root(n, -1);
+    std::vector<i64> path;
+    for (i64 v = 0; v < n; ++v) {
+        if (solid[v] || root[v] >= 0) continue;
+        i64 u = v;
+        path.clear();
+        while (root[u] < 0 && F[u] != u) { path.push_back(u); u = F[u]; }
+        i64 r = root[u] >= 0 ? root[u] : u;
+        root[u] = r;
+        for (i64 p : path) root[p] = r;
+    }
+    std::vector<int> parts(n, 0);  // 6-connected parts per root
+    std::vector<char> seen(n, 0);
+    std::vector<i64> stack;
+    for (i64 v = 0; v < n; ++v) {
+        if (solid[v] || seen[v]) continue;
+        ++parts[root[v]];
+        seen[v] = 1;
+        stack.push_back(v);
+        while (!stack.empty()) {
+            i64 u = stack.back();
+            stack.pop_back();
+            int x = (int)(u / sx), y = (int)((u / sy) % ny), z = (int)(u % nz);
+            i64 nb[6];
+            int k = 0;
+            if (x > 0) nb[k++] = u - sx;
+            if (x < nx - 1) nb[k++] = u + sx;
+            if (y > 0) nb[k++] = u - sy;
+            if (y < ny - 1) nb[k++] = u + sy;
+            if (z > 0) nb[k++] = u - 1;
+            if (z < nz - 1) nb[k++] = u + 1;
+            for (int t = 0; t < k; ++t) {
+                i64 w = nb[t];
+                if (!solid[w] && !seen[w] && root[w] == root[u]) { seen[w] = 1; stack.push_back(w); }
+            }
+        }
+    }
+    roots = disconnected = extra_parts = 0;
+    for (i64 v = 0; v < n; ++v)
+        if (parts[v] > 0) {
+            ++roots;
+            if (parts[v] > 1) { ++disconnected; extra_parts += parts[v] - 1; }
+        }
+}
+
+template <class T>
+static void write_raw(const std::string& path, const std::vector<T>& a) {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f || std::fwrite(a.data(), sizeof(T), a.size(), f) != a.size()) { std::perror(path.c_str()); std::exit(1); }
+    std::fclose(f);
+}
+
+int main(int argc, char** argv) {
+    if (argc < 6) {
+        std::fprintf(stderr, "usage: %s NX NY NZ GRID.raw OUTDIR [--trees]\n", argv[0]);
+        return 2;
+    }
+    int nx = std::atoi(argv[1]), ny = std::atoi(argv[2]), nz = std::atoi(argv[3]);
+    std::string out = argv[5];
+    bool trees = argc > 6 && std::strcmp(argv[6], "--trees") == 0;
+    i64 n = (i64)nx * ny * nz;
+    std::vector<unsigned char> solid(n);
+    FILE* f = std::fopen(argv[4], "rb");
+    if (!f || std::fread(solid.data(), 1, n, f) != (size_t)n) { std::perror(argv[4]); return 1; }
+    std::fclose(f);
+
+    std::vector<u16> D(n);
+    double t0 = now();
+    chamfer(solid, D, nx, ny, nz);
+    double t1 = now();
+    std::vector<u16> R(D);
+    std::vector<i64> C(n);
+    opening_forest(R, C, nx, ny, nz);
+    double t2 = now();
+
+    write_raw(out + "/D.raw", D);
+    write_raw(out + "/O.raw", R);
+    write_raw(out + "/F.raw", C);
+    std::printf("{\"distance\": %.6f, \"opening\": %.6f", t1 - t0, t2 - t1);
+    if (trees) {
+        i64 roots, disc, extra;
+        count_trees(solid, C, nx, ny, nz, roots, disc, extra);
+        std::printf(", \"roots\": %lld, \"disconnected_trees\": %lld, \"extra_parts\": %lld", roots, disc, extra);
+    }
+    std::printf("}\n");
+    return 0;
+}
