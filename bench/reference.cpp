@@ -27,46 +27,53 @@ static double now() {
 }
 
 // ---- distance: two raster passes over the 26-neighbourhood --------------------------------
+// The grid is padded by one voxel of "far" on every side so that the inner loop needs no
+// bounds checks; each pass reads the 13 neighbours on its side of the raster order.
 static void chamfer(const std::vector<unsigned char>& solid, std::vector<u16>& D, int nx, int ny, int nz) {
-    const u16 INF = 65535;
-    const i64 sy = nz, sx = (i64)ny * nz;
-    for (i64 v = 0; v < (i64)D.size(); ++v) D[v] = solid[v] ? 0 : INF;
-    // forward pass: the 13 neighbours that come before a voxel in raster order
+    const u16 FAR = 65534;  // FAR + 1 still fits; never beats a real distance
+    const i64 py = nz + 2, px = (i64)(ny + 2) * py;
+    std::vector<u16> P((i64)(nx + 2) * px, FAR);
     for (int x = 0; x < nx; ++x)
         for (int y = 0; y < ny; ++y)
-            for (int z = 0; z < nz; ++z) {
-                i64 v = x * sx + y * sy + z;
-                u16 best = D[v];
-                if (best == 0) continue;
-                for (int dx = -1; dx <= 0; ++dx)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dz = -1; dz <= 1; ++dz) {
-                            if (dx == 0 && (dy > 0 || (dy == 0 && dz >= 0))) continue;
-                            int a = x + dx, b = y + dy, c = z + dz;
-                            if (a < 0 || b < 0 || b >= ny || c < 0 || c >= nz) continue;
-                            u16 d = D[a * sx + b * sy + c];
-                            if (d != INF && d + 1 < best) best = d + 1;
-                        }
-                D[v] = best;
+            for (int z = 0; z < nz; ++z)
+                P[(x + 1) * px + (y + 1) * py + z + 1] = solid[((i64)x * ny + y) * nz + z] ? 0 : FAR;
+    i64 before[13];
+    int k = 0;
+    for (int dx = -1; dx <= 0; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz)
+                if (dx < 0 || dy < 0 || (dy == 0 && dz < 0)) before[k++] = dx * px + dy * py + dz;
+    for (int x = 1; x <= nx; ++x)
+        for (int y = 1; y <= ny; ++y) {
+            u16* row = &P[x * px + y * py];
+            for (int z = 1; z <= nz; ++z) {
+                u16* v = row + z;
+                if (*v == 0) continue;
+                u16 best = *v;
+                for (int t = 0; t < 13; ++t) {
+                    u16 d = v[before[t]] + 1;
+                    if (d < best) best = d;
+                }
+                *v = best;
             }
-    // backward pass: the 13 neighbours that come after it
-    for (int x = nx - 1; x >= 0; --x)
-        for (int y = ny - 1; y >= 0; --y)
-            for (int z = nz - 1; z >= 0; --z) {
-                i64 v = x * sx + y * sy + z;
-                u16 best = D[v];
-                if (best == 0) continue;
-                for (int dx = 0; dx <= 1; ++dx)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dz = -1; dz <= 1; ++dz) {
-                            if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
-                            int a = x + dx, b = y + dy, c = z + dz;
-                            if (a >= nx || b < 0 || b >= ny || c < 0 || c >= nz) continue;
-                            u16 d = D[a * sx + b * sy + c];
-                            if (d != INF && d + 1 < best) best = d + 1;
-                        }
-                D[v] = best;
+        }
+    for (int x = nx; x >= 1; --x)
+        for (int y = ny; y >= 1; --y) {
+            u16* row = &P[x * px + y * py];
+            for (int z = nz; z >= 1; --z) {
+                u16* v = row + z;
+                if (*v == 0) continue;
+                u16 best = *v;
+                for (int t = 0; t < 13; ++t) {
+                    u16 d = v[-before[t]] + 1;
+                    if (d < best) best = d;
+                }
+                *v = best;
             }
+        }
+    for (int x = 0; x < nx; ++x)
+        for (int y = 0; y < ny; ++y)
+            for (int z = 0; z < nz; ++z) D[((i64)x * ny + y) * nz + z] = P[(x + 1) * px + (y + 1) * py + z + 1];
 }
 
 // ---- Algorithm 2 -------------------------------------------------------------------------
