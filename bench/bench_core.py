@@ -217,7 +217,18 @@ def compare(work, solid, shape) -> dict:
 
 # ---- the run -----------------------------------------------------------------------------
 
-def bench_size(n, peers, exe, seed=0) -> dict:
+def _best(runs, total):
+    """The run with the smallest total time (the least disturbed on a shared machine)."""
+    good = [r for r in runs if "error" not in r]
+    if not good:
+        return runs[0]
+    best = dict(min(good, key=total))
+    best["repeats"] = len(runs)
+    best["all_totals"] = [total(r) for r in good]
+    return best
+
+
+def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
     sys.path.insert(0, str(ROOT))
     from core.synthetic import two_rooms
     solid = two_rooms(n, seed=seed)
@@ -228,13 +239,15 @@ def bench_size(n, peers, exe, seed=0) -> dict:
     solid.astype(np.uint8).tofile(grid)
     row = {"n": n, "shape": list(shape), "voxels": int(solid.size), "empty_voxels": int((~solid).sum())}
     print(f"[{n}] core ...", flush=True)
-    row["core"] = run_child("core", grid, shape, work)
+    row["core"] = _best([run_child("core", grid, shape, work) for _ in range(repeat)],
+                        lambda r: sum(r["seconds"].values()))
     if "cpp" in peers:
         if exe is None:
             row["cpp"] = {"error": "g++ not found"}
         else:
             print(f"[{n}] cpp ...", flush=True)
-            row["cpp"] = run_reference_measured(exe, grid, shape, work)
+            row["cpp"] = _best([run_reference_measured(exe, grid, shape, work) for _ in range(repeat)],
+                               lambda r: r["distance"] + r["opening"])
             if "error" not in row["cpp"] and "error" not in row["core"]:
                 row["cpp"].update(compare(work, solid, shape))
             if n == min(SIZES):
@@ -275,6 +288,9 @@ def summarize(rows) -> dict:
     if "error" not in ref.get("cpp", {"error": 1}):
         cpp = ref["cpp"]["distance"] + ref["cpp"]["opening"]
         s["core_total_vs_cpp"] = {"n": ref["n"], "ratio": _total(ref["core"]) / cpp}
+        if "distance_cpu" in ref["cpp"]:
+            s["core_total_vs_cpp_cpu_time"] = {
+                "n": ref["n"], "ratio": ref["core"]["cpu_seconds"] / (ref["cpp"]["distance_cpu"] + ref["cpp"]["opening_cpu"])}
         s["core_D_plus_opening_vs_cpp"] = {
             "n": ref["n"], "ratio": (ref["core"]["seconds"]["distance"] + ref["core"]["seconds"]["opening"]) / cpp}
     s["peak_bytes_per_voxel"] = {r["n"]: r["core"]["peak_bytes"] / r["voxels"] for r in ok}
@@ -310,7 +326,9 @@ def markdown(result) -> str:
     if "core_total_vs_cpp" in s:
         L.append(f"- core D+Ω+forest+labels+portals vs C++ D+Ω+forest at {s['core_total_vs_cpp']['n']}³-class grid: "
                  f"**{s['core_total_vs_cpp']['ratio']:.2f}×** (target ≤ 2×); core D+Ω+forest alone: "
-                 f"{s['core_D_plus_opening_vs_cpp']['ratio']:.2f}×")
+                 f"{s['core_D_plus_opening_vs_cpp']['ratio']:.2f}×"
+                 + (f"; in CPU time, total vs C++: {s['core_total_vs_cpp_cpu_time']['ratio']:.2f}×"
+                    if "core_total_vs_cpp_cpu_time" in s else ""))
     if "core_growth" in s:
         g = s["core_growth"]
         L.append(f"- time growth {g['from']}→{g['to']}: core ×{g['time_ratio']:.1f} for ×{g['voxel_ratio']:.0f} voxels "
@@ -332,6 +350,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=SIZES)
     ap.add_argument("--peers", nargs="*", default=["cpp", "scipy", "porespy"])
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of core and C++ per size, best kept (the largest size runs once)")
     ap.add_argument("--json", default=str(ROOT / "bench" / "results_core.json"))
     ap.add_argument("--md", default=str(ROOT / "docs" / "bench_core.md"))
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -345,7 +365,8 @@ def main(argv=None):
     SIZES = sorted(a.sizes)
     exe = build_reference() if "cpp" in a.peers else None
     t0 = time.time()
-    rows = [bench_size(n, a.peers, exe) for n in SIZES]
+    rows = [bench_size(n, a.peers, exe, repeat=a.repeat if n < max(SIZES) or len(SIZES) == 1 else 1)
+            for n in SIZES]
     import numpy
     versions = {"python": platform.python_version(), "numpy": numpy.__version__}
     from importlib import metadata

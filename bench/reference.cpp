@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -213,17 +214,21 @@ int main(int argc, char** argv) {
 
     std::vector<u16> D(n);
     double t0 = now();
+    std::clock_t c0 = std::clock();
     chamfer(solid, D, nx, ny, nz);
     double t1 = now();
+    std::clock_t c1 = std::clock();
     std::vector<u16> R(D);
     std::vector<i64> C(n);
     opening_forest(R, C, nx, ny, nz);
     double t2 = now();
+    std::clock_t c2 = std::clock();
 
     write_raw(out + "/D.raw", D);
     write_raw(out + "/O.raw", R);
     write_raw(out + "/F.raw", C);
-    std::printf("{\"distance\": %.6f, \"opening\": %.6f", t1 - t0, t2 - t1);
+    std::printf("{\"distance\": %.6f, \"opening\": %.6f, \"distance_cpu\": %.6f, \"opening_cpu\": %.6f",
+                t1 - t0, t2 - t1, double(c1 - c0) / CLOCKS_PER_SEC, double(c2 - c1) / CLOCKS_PER_SEC);
     if (trees) {
         i64 roots, disc, extra;
         count_trees(solid, C, nx, ny, nz, roots, disc, extra);
