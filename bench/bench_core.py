@@ -196,6 +196,17 @@ def disconnected_trees(forest, solid):
     return int((per_root > 1).sum()), int(per_root.size)
 
 
+def _labels_from(forest, work, solid) -> dict:
+    """What the core's labeling does with the paper's forest (same roots, other parents)."""
+    import core
+    opening = np.load(work / "core_O.npy")
+    forest = np.array(forest)
+    rr = core.region_roots(opening, core.forest_roots(forest, solid))
+    fl = core.forest_labeling(forest, rr, solid, opening)
+    return {"regions": int(fl.labels.max()), "detached_parts": fl.detached_parts,
+            "reassigned_voxels": fl.reassigned_voxels}
+
+
 def compare(work, solid, shape) -> dict:
     cd = np.load(work / "core_D.npy", mmap_mode="r")
     co = np.load(work / "core_O.npy", mmap_mode="r")
@@ -257,6 +268,7 @@ def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
                 cf = np.load(work / "core_F.npy", mmap_mode="r")
                 row["cpp"]["trees"]["python_check"] = disconnected_trees(pf, solid)
                 row["core"]["trees"] = dict(zip(("disconnected_trees", "roots"), disconnected_trees(cf, solid)))
+                row["cpp"]["labels_from_paper_forest"] = _labels_from(pf, work, solid)
     for peer in ("scipy", "porespy"):
         if peer in peers:
             print(f"[{n}] {peer} ...", flush=True)
@@ -402,6 +414,12 @@ def write_doc(md: Path, table: str, result: dict) -> None:
                          f"({'×'.join(map(str, r['shape']))}): paper's scans (C++) "
                          f"{t['disconnected_trees']:,} of {t['roots']:,}; core's forest "
                          f"{r['core']['trees']['disconnected_trees']:,} of {r['core']['trees']['roots']:,}")
+            lp = r["cpp"].get("labels_from_paper_forest")
+            if lp:
+                extra.append(f"- labels at {r['n']}: with the core's forest {r['core']['regions']} regions, "
+                             f"{r['core']['detached_parts']} detached parts, {r['core']['reassigned_voxels']:,} voxels "
+                             f"reassigned; with the paper's forest {lp['regions']} regions, {lp['detached_parts']} "
+                             f"detached parts, {lp['reassigned_voxels']:,} voxels reassigned")
         p = r.get("cpp", {})
         if "distance_equal" in p:
             extra.append(f"- {r['n']}: C++ D == core D: {p['distance_equal']}, C++ Ω == core Ω: "
