@@ -293,9 +293,16 @@ def summarize(rows) -> dict:
         tr = _total(b["core"]) / _total(a["core"])
         s["core_growth"] = {"from": a["n"], "to": b["n"], "voxel_ratio": vr, "time_ratio": tr,
                             "exponent": math.log(tr) / math.log(vr)}
+        if all("cpu_seconds" in r["core"] for r in (a, b)):
+            tc = b["core"]["cpu_seconds"] / a["core"]["cpu_seconds"]
+            s["core_growth_cpu"] = {"time_ratio": tc, "exponent": math.log(tc) / math.log(vr)}
         if all("error" not in r.get("cpp", {"error": 1}) for r in (a, b)):
             ct = (b["cpp"]["distance"] + b["cpp"]["opening"]) / (a["cpp"]["distance"] + a["cpp"]["opening"])
             s["cpp_growth"] = {"time_ratio": ct, "exponent": math.log(ct) / math.log(vr)}
+            if all("distance_cpu" in r["cpp"] for r in (a, b)):
+                cc = ((b["cpp"]["distance_cpu"] + b["cpp"]["opening_cpu"])
+                      / (a["cpp"]["distance_cpu"] + a["cpp"]["opening_cpu"]))
+                s["cpp_growth_cpu"] = {"time_ratio": cc, "exponent": math.log(cc) / math.log(vr)}
     ref = by.get(256) or ok[len(ok) // 2]
     if "error" not in ref.get("cpp", {"error": 1}):
         cpp = ref["cpp"]["distance"] + ref["cpp"]["opening"]
@@ -347,6 +354,18 @@ def markdown(result) -> str:
                  f"(exponent {g['exponent']:.2f}; 1.00 = linear)"
                  + (f"; C++ ×{s['cpp_growth']['time_ratio']:.1f} (exponent {s['cpp_growth']['exponent']:.2f})"
                     if "cpp_growth" in s else ""))
+    if "core_growth_cpu" in s:
+        L.append(f"- the same in CPU time: core ×{s['core_growth_cpu']['time_ratio']:.1f} "
+                 f"(exponent {s['core_growth_cpu']['exponent']:.2f})"
+                 + (f"; C++ ×{s['cpp_growth_cpu']['time_ratio']:.1f} (exponent {s['cpp_growth_cpu']['exponent']:.2f})"
+                    if "cpp_growth_cpu" in s else ""))
+    L.append("- CPU seconds of the whole analysis (core) / of D+Ω+forest (C++): "
+             + ", ".join(f"{r['n']}: {r['core']['cpu_seconds']:.2f} / "
+                         f"{r['cpp']['distance_cpu'] + r['cpp']['opening_cpu']:.2f}"
+                         for r in rows if "cpu_seconds" in r["core"] and "distance_cpu" in r.get("cpp", {})))
+    if rows and all("seconds" in r.get("porespy", {}) for r in rows):
+        L.append("- PoreSpy local_thickness vs core total: "
+                 + ", ".join(f"{r['n']}: {r['porespy']['seconds'] / _total(r['core']):.1f}×" for r in rows))
     L.append("- core peak bytes per voxel: " + ", ".join(f"{n}: {v:.1f}" for n, v in s["peak_bytes_per_voxel"].items())
              + " (target ≤ 24)")
     if s.get("core_D_vs_scipy_cdt"):
@@ -370,7 +389,17 @@ def main(argv=None):
     ap.add_argument("--grid", help=argparse.SUPPRESS)
     ap.add_argument("--shape", type=int, nargs=3, help=argparse.SUPPRESS)
     ap.add_argument("--work", help=argparse.SUPPRESS)
+    ap.add_argument("--render", action="store_true",
+                    help="only rewrite the table and docs from an existing --json file")
     a = ap.parse_args(argv)
+    if a.render:
+        result = json.loads(Path(a.json).read_text())
+        result["summary"] = summarize(result["rows"])
+        Path(a.json).write_text(json.dumps(result, indent=1))
+        table = markdown(result)
+        print(table)
+        write_doc(Path(a.md), table, result)
+        return
     if a.child:
         print(json.dumps(child(a.child, Path(a.grid), tuple(a.shape), Path(a.work))))
         return
