@@ -369,7 +369,7 @@ def markdown(result) -> str:
     L.append("- core peak bytes per voxel: " + ", ".join(f"{n}: {v:.1f}" for n, v in s["peak_bytes_per_voxel"].items())
              + " (target ≤ 24)")
     if s.get("core_D_vs_scipy_cdt"):
-        L.append("- core D vs scipy cdt: " + ", ".join(f"{n}: {v:.2f}×" for n, v in s["core_D_vs_scipy_cdt"].items()))
+        L.append("- core D time / scipy cdt time: " + ", ".join(f"{n}: {v:.2f}×" for n, v in s["core_D_vs_scipy_cdt"].items()))
     return "\n".join(L)
 
 
