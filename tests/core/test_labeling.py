@@ -110,3 +110,14 @@ def test_two_rooms_joined_by_a_door_are_separated_by_portals_at_the_door():
     for p in res.portals:  # every portal face is in the doorway: between x = 9 and x = 11, inside its frame
         i, j, k, ax = p.faces.T
         assert ((i >= 9) & (i <= 10)).all() and ((j >= 3) & (j <= 6)).all() and ((k >= 3) & (k <= 6)).all()
+
+
+def test_the_products_own_forest_can_detach_a_part_and_the_rule_reattaches_it():
+    """The nearest-centre forest splits Definition-9 regions far less often than other
+    valid forests, but not never: this seeded grid (8 x 10 x 10) has one detached part."""
+    kind, s = list(grids.cases(400, seed=201, max_side=12))[121]
+    assert s.shape == (8, 10, 10)
+    res = core.analyze(s, border="empty")
+    assert res.stats["detached_parts"] == 1 and res.stats["reassigned_voxels"] == 2
+    for r in range(1, res.labels.max() + 1):
+        assert oracles.is_6_connected(res.labels == r)

@@ -10,10 +10,10 @@ grids (nothing outside the grid is scene, as in the paper's code) we check:
    ``COUNTER_EXAMPLE`` is a 5 x 5 one found by search and shrunk until no plane can be
    cropped and no empty voxel filled without the tree becoming connected.
 
-The core's own forest (largest-index tie rule) has disconnected trees far more often
-(on 426 of the 600 grids);
-``core.analyze`` repairs the labels, and the last test checks they are 6-connected on
-the same grids. Run this file as a script to print the counts.
+The core's own forest (the nearest-centre rule) has disconnected trees less often (4 of
+the 600 grids; an earlier largest-index rule gave 426); ``core.analyze`` repairs the
+labels, and the last test checks they are 6-connected on the same grids. Run this file
+as a script to print the counts.
 """
 
 from __future__ import annotations
@@ -150,16 +150,16 @@ def definition7_violations(forest, opening, distance, solid):
 def test_paper_opening_is_definition_4_and_forest_is_definition_7(i):
     solid = ORACLE_GRIDS[i]
     dist = oracles.distance(solid)
-    om, centres = oracles.opening_and_centres(dist)
+    om, centres = oracles.opening(dist)
     opening, forest = paper_opening_forest(dist)
     assert np.array_equal(opening, om)
-    for x in oracles.voxels(solid.shape):
-        if solid[x]:
-            continue
-        if om[x] == dist[x]:
-            assert forest[x] == oracles.flat(x, solid.shape), x
-        else:
-            assert forest[x] in {oracles.flat(c, solid.shape) for c in centres[x]}, x
+    f = forest.reshape(-1)
+    own = np.arange(f.size)
+    root = (om == dist).reshape(-1)
+    empty = ~solid.reshape(-1)
+    assert (f[root & empty] == own[root & empty]).all()
+    nonroot = np.flatnonzero(~root & empty)
+    assert centres[nonroot, f[nonroot]].all()
 
 
 def test_paper_scan_matches_core_opening_on_larger_grids():
@@ -184,7 +184,7 @@ def test_counter_example_tree_is_not_6_connected():
     solid = COUNTER_EXAMPLE
     dist = oracles.distance(solid)
     opening, forest = paper_opening_forest(dist)
-    assert np.array_equal(opening, oracles.opening_and_centres(dist)[0])
+    assert np.array_equal(opening, oracles.opening(dist)[0])
     assert definition7_violations(forest, opening, dist, solid) == 0  # a valid opening forest...
     roots = tree_roots(forest)
     tree = np.argwhere((roots == 17) & ~solid).tolist()
@@ -199,7 +199,7 @@ def census(grids_=None):
     """Counts over CENSUS_GRIDS of grids (and trees) with a tree that is not 6-connected.
 
     ``paper_forest`` / ``core_forest``: grids where the paper's scans / the core's
-    largest-index rule give at least one disconnected tree; ``*_trees``: (disconnected
+    nearest-centre rule give at least one disconnected tree; ``*_trees``: (disconnected
     trees, all trees) summed over the grids.
     """
     grids_ = CENSUS_GRIDS if grids_ is None else grids_
@@ -220,8 +220,8 @@ def test_tree_census_on_random_grids():
     counts = census()
     print(counts)
     # Fixed seeds, so fixed counts: the paper's scans break the claim on some grids,
-    # the core's largest-index rule on many more.
-    assert 0 < counts["paper_forest"] < counts["core_forest"]
+    # the core's nearest-centre rule on fewer, but not on none.
+    assert 0 < counts["core_forest"] < counts["paper_forest"]
 
 
 def _labels_connected(labels):
