@@ -2,7 +2,7 @@
 
     python bench/bench_core.py [--sizes 128 256 384] [--peers cpp scipy porespy]
 
-For each size n (grid n x n x n/2, nothing outside the grid is scene) every measurement
+For each size n (grid n x n x n, nothing outside the grid is scene) every measurement
 runs in a fresh subprocess:
 
 - core: ``core.analyze`` with its per-stage times (stats["seconds"]) and the peak memory
@@ -242,7 +242,7 @@ def _best(runs, total):
 def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
     sys.path.insert(0, str(ROOT))
     from core.synthetic import two_rooms
-    solid = two_rooms(n, seed=seed)
+    solid = two_rooms(n, seed=seed, height=n)  # n³, as the issue asks
     shape = solid.shape
     work = BUILD / f"n{n}"
     work.mkdir(parents=True, exist_ok=True)

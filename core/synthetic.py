@@ -24,20 +24,22 @@ def _table(grid, x0, x1, y0, y1, height, top, leg) -> None:
             _box(grid, (x, y, 0), (x + leg, y + leg, height))
 
 
-def two_rooms(n: int, *, seed: int = 0) -> np.ndarray:
-    """Two furnished rooms joined by a narrow door, as an (n, n, n // 2) scene grid.
+def two_rooms(n: int, *, seed: int = 0, height: int | None = None) -> np.ndarray:
+    """Two furnished rooms joined by a narrow door, as an (n, n, height) scene grid.
 
     Parameters
     ----------
     n : int, at least 16
         Grid size along x and y; the height (z) is ``n // 2``.
+    height : int, optional
+        Grid size along z; ``n // 2`` by default (``n`` gives the benchmark's n³ grids).
     seed : int
         Jitters the furniture and the door by a few hundredths of ``n``; the same seed
         always gives the same grid.
 
     Returns
     -------
-    (n, n, n // 2) bool array, True = scene voxel.
+    (n, n, height) bool array, True = scene voxel.
 
     Notes
     -----
@@ -63,7 +65,9 @@ def two_rooms(n: int, *, seed: int = 0) -> np.ndarray:
     if int(n) != n or n < 16:
         raise ValueError(f"two_rooms needs n >= 16; got {n!r}")
     n = int(n)
-    h = n // 2
+    h = n // 2 if height is None else int(height)
+    if h < 8:
+        raise ValueError(f"two_rooms needs a height of at least 8 voxels; got {h}")
     rng = np.random.default_rng(seed)
 
     def j(frac, spread=0.02):  # a jittered fraction of n, in voxels
