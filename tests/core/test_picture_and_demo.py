@@ -19,14 +19,15 @@ def test_region_colours_are_distinct():
 
 
 def test_label_slice_draws_portals_between_regions():
-    s = np.zeros((9, 5, 5), bool)
-    s[4] = True
-    s[4, 1:4, 1:4] = False
+    s = np.zeros((13, 9, 9), bool)
+    s[6] = True
+    s[6, 4, 4] = False  # a one-voxel door between two rooms
     res = core.analyze(s, border="solid")
-    img = label_slice(res.labels, 2, 2, res.portals, scale=4)
-    assert img.shape == (36, 20, 3)
+    assert res.portals
+    img = label_slice(res.labels, 2, 4, res.portals, scale=4)
+    assert img.shape == (52, 36, 3)
     assert (img == 255).all(axis=2).any()  # portal faces are drawn
-    bare = label_slice(res.labels, 2, 2, (), scale=4)
+    bare = label_slice(res.labels, 2, 4, (), scale=4)
     assert not (bare == 255).all(axis=2).any()
 
 
