@@ -8,6 +8,8 @@ data flows through them:
 - :func:`opening_labeling`, :func:`region_roots`, :func:`forest_labeling` - LΩ, region roots, Lf (5-9)
 - :func:`extract_portals`, :func:`region_graph` - opening portals and the region graph (10-12)
 
+:class:`RayScene` casts rays at a triangle mesh (Embree via embreex, or NumPy).
+
 :func:`analyze` runs them all and is what the add-on, the command line and the tests call.
 """
 
@@ -17,8 +19,13 @@ from .opening import OpeningForest, opening_forest
 from .pipeline import AnalysisResult, analyze
 from .portals import Portal, Region, extract_portals, region_graph
 
+# --- rays and voxelization (issue 3) ---
+from .raytrace import RayHits, RayScene
+
 __all__ = [
     "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
     "analyze", "chessboard_distance", "extract_portals", "forest_labeling", "forest_roots",
     "opening_forest", "opening_labeling", "region_graph", "region_roots",
 ]
+
+__all__ += ["RayHits", "RayScene"]
