@@ -8,7 +8,8 @@ data flows through them:
 - :func:`opening_labeling`, :func:`region_roots`, :func:`forest_labeling` - LΩ, region roots, Lf (5-9)
 - :func:`extract_portals`, :func:`region_graph` - opening portals and the region graph (10-12)
 
-:class:`RayScene` casts rays at a triangle mesh (Embree via embreex, or NumPy).
+:func:`voxelize` (leak-free, 6-separating) and :func:`keep_reachable` turn a triangle mesh into
+the grid the stages read; :class:`RayScene` casts rays at a mesh (Embree via embreex, or NumPy).
 
 :func:`analyze` runs them all and is what the add-on, the command line and the tests call.
 """
@@ -20,7 +21,9 @@ from .pipeline import AnalysisResult, analyze
 from .portals import Portal, Region, extract_portals, region_graph
 
 # --- rays and voxelization (issue 3) ---
+from .budget import estimate_bytes, suggest_resolution
 from .raytrace import RayHits, RayScene
+from .voxelize import VoxelGrid, keep_reachable, voxelize
 
 __all__ = [
     "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
@@ -28,4 +31,4 @@ __all__ = [
     "opening_forest", "opening_labeling", "region_graph", "region_roots",
 ]
 
-__all__ += ["RayHits", "RayScene"]
+__all__ += ["RayHits", "RayScene", "VoxelGrid", "estimate_bytes", "keep_reachable", "suggest_resolution", "voxelize"]
