@@ -229,7 +229,10 @@ def _grid_geometry(lo, hi, resolution, voxel_size, bounds, padding):
     if not isinstance(padding, (int, np.integer)) or padding < 0:
         raise ValueError(f"padding must be a whole number of voxels >= 0; got {padding!r}")
     if bounds is not None:
-        b = np.asarray(bounds, dtype=np.float64)
+        try:
+            b = np.asarray(bounds, dtype=np.float64)
+        except (TypeError, ValueError):
+            b = np.zeros(0)
         if b.shape != (2, 3) or not np.isfinite(b).all():
             raise ValueError(f"bounds must be finite [[xmin, ymin, zmin], [xmax, ymax, zmax]]; got {bounds!r}")
         flat = np.flatnonzero(b[1] <= b[0])
