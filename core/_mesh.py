@@ -39,8 +39,9 @@ def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
             f"{bad} triangle(s) use vertex indices outside 0..{v.shape[0] - 1} "
             f"(found {lo if lo < 0 else hi}); the face list does not match the vertex list"
         )
-    used = v[np.unique(t)]
-    finite = np.isfinite(used).all(axis=1)
+    if np.isfinite(v).all():
+        return v, t
+    finite = np.isfinite(v[np.unique(t)]).all(axis=1)  # unused bad vertices do no harm
     if not finite.all():
         raise ValueError(
             f"{int((~finite).sum())} vertex position(s) used by the triangles are NaN or infinite; "
@@ -49,9 +50,18 @@ def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
     return v, t
 
 
-def degenerate(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+def corner_columns(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Triangle corners as a C-contiguous (3 coordinates, 3 corners, m) array: every
+    ``[coordinate, corner]`` column is contiguous, which keeps per-triangle arithmetic fast."""
+    return np.ascontiguousarray(vertices.T)[:, np.ascontiguousarray(triangles.T)]
+
+
+def degenerate(vertices: np.ndarray, triangles: np.ndarray, corners=None) -> np.ndarray:
     """Bool (m,): triangles with (numerically) zero area, which cover nothing."""
-    a, b, c = (vertices[triangles[:, k]] for k in range(3))
-    area2 = np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    longest2 = np.max([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1), ((a - c) ** 2).sum(1)], axis=0)
+    c = corner_columns(vertices, triangles) if corners is None else corners
+    corner = c.transpose(1, 0, 2)  # [corner, coordinate, triangle]; columns stay contiguous
+    e1, e2, e3 = corner[1] - corner[0], corner[2] - corner[0], corner[2] - corner[1]
+    cross = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0])
+    area2 = np.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
+    longest2 = np.maximum(np.maximum((e1 ** 2).sum(0), (e2 ** 2).sum(0)), (e3 ** 2).sum(0))
     return ~(area2 > DEGENERATE_RELATIVE_AREA * longest2)

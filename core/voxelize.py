@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import budget
-from ._mesh import as_mesh, degenerate
+from ._mesh import as_mesh, corner_columns, degenerate
 
 # Candidate (triangle, lattice point) pairs tested in one vectorized block: bounds the
 # voxelizer's transient memory to about 100 bytes x this, whatever the mesh.
@@ -140,22 +140,26 @@ def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=No
     ([0.625, 0.125, 0.125], [2, 0, 3])
     """
     v, t = as_mesh(vertices, triangles)
-    bad = degenerate(v, t)
+    corners = corner_columns(v, t)  # [coordinate, corner, triangle]
+    bad = degenerate(v, t, corners)
     if bad.all():
         raise ValueError(
             f"all {len(t)} triangles of the mesh have zero area (their corners are on one line "
             "or one point): there is no surface to voxelize"
         )
     skipped = int(bad.sum())
-    t = t[~bad]
-    used = v[np.unique(t)]
-    origin, size, shape = _grid_geometry(used.min(0), used.max(0), resolution, voxel_size, bounds, padding)
-    _check_budget(shape, max_voxels, origin, size, used, resolution, voxel_size, bounds, padding)
+    if skipped:
+        corners = np.ascontiguousarray(corners[:, :, ~bad])
+    lo = np.array([corners[c].min() for c in range(3)])
+    hi = np.array([corners[c].max() for c in range(3)])
+    origin, size, shape = _grid_geometry(lo, hi, resolution, voxel_size, bounds, padding)
+    _check_budget(shape, max_voxels, lo, hi, resolution, voxel_size, bounds, padding)
 
-    local = (v - origin) / size - 0.5  # voxel units, voxel centres on the integer lattice
-    if not np.isfinite(local).all():
+    # voxel units, voxel centres on the integer lattice; the same vertex gives the same bits
+    # in every triangle that uses it
+    corners = (corners - origin[:, None, None]) / size - 0.5
+    if not np.isfinite(corners).all():
         raise ValueError("the mesh coordinates overflow at this voxel size; use a larger voxel_size")
-    corners = local[t]  # (m, 3, 3)
     solid = np.zeros(shape, dtype=bool)
     votes = np.zeros(shape, dtype=np.uint8) if fill else None
     for axis in range(3):
@@ -259,13 +263,12 @@ def _grid_geometry(lo, hi, resolution, voxel_size, bounds, padding):
     return origin, size, shape
 
 
-def _check_budget(shape, max_voxels, origin, size, used, resolution, voxel_size, bounds, padding):
+def _check_budget(shape, max_voxels, lo, hi, resolution, voxel_size, bounds, padding):
     limit = budget.default_max_voxels() if max_voxels is None else int(max_voxels)
     voxels = math.prod(shape)
     if voxels <= limit:
         return
-    extent = (np.asarray(bounds, float)[1] - np.asarray(bounds, float)[0]) if bounds is not None \
-        else used.max(0) - used.min(0)
+    extent = (np.asarray(bounds, float)[1] - np.asarray(bounds, float)[0]) if bounds is not None else hi - lo
     pad = 0 if bounds is not None else padding
     fits = budget.resolution_that_fits(extent, limit, pad)
     need = budget.estimate_bytes(shape)
@@ -282,35 +285,44 @@ def _check_budget(shape, max_voxels, origin, size, used, resolution, voxel_size,
 def _cast_axis(corners, axis, solid, votes):
     """Cast the rays along ``axis`` through every voxel centre; mark voxels holding a hit.
 
-    ``corners`` (m, 3, 3) are in voxel units with centres on the integer lattice. With
-    ``votes``, also add this axis's inside-parity (1 where an odd number of hits lies before
-    the centre) for the solid fill.
+    ``corners`` (3 coordinates, 3 corners, m) are in voxel units with centres on the integer
+    lattice. With ``votes``, also add this axis's inside-parity (1 where an odd number of
+    hits lies before the centre) for the solid fill.
     """
     u, w = (axis + 1) % 3, (axis + 2) % 3
     n_a, n_u, n_w = solid.shape[axis], solid.shape[u], solid.shape[w]
-    pu, pw, pt = corners[:, :, u], corners[:, :, w], corners[:, :, axis]
+    pu, pw, pt = corners[u], corners[w], corners[axis]  # (3, m) each
+
+    def low(x):
+        return np.minimum(np.minimum(x[0], x[1]), x[2])
+
+    def high(x):
+        return np.maximum(np.maximum(x[0], x[1]), x[2])
 
     # lattice points (rays) inside each projected triangle's box, clipped to the grid
-    j0 = np.maximum(np.ceil(pu.min(1)), 0).astype(np.int64)
-    j1 = np.minimum(np.floor(pu.max(1)), n_u - 1).astype(np.int64)
-    k0 = np.maximum(np.ceil(pw.min(1)), 0).astype(np.int64)
-    k1 = np.minimum(np.floor(pw.max(1)), n_w - 1).astype(np.int64)
+    j0 = np.maximum(np.ceil(low(pu)), 0).astype(np.int64)
+    j1 = np.minimum(np.floor(high(pu)), n_u - 1).astype(np.int64)
+    k0 = np.maximum(np.ceil(low(pw)), 0).astype(np.int64)
+    k1 = np.minimum(np.floor(high(pw)), n_w - 1).astype(np.int64)
     nj, nk = np.maximum(j1 - j0 + 1, 0), np.maximum(k1 - k0 + 1, 0)
-    reach = pt.min(1) <= n_a - 0.5  # triangles beyond the grid's far end cannot matter
+    live = (nj > 0) & (nk > 0) & (low(pt) <= n_a - 0.5)  # beyond the grid's far end: nothing
     if votes is None:
-        reach &= pt.max(1) >= -0.5  # ... nor, for the surface alone, before its near end
+        live &= high(pt) >= -0.5  # ... nor, for the surface alone, before its near end
+    live = np.flatnonzero(live)
+    pu, pw, pt = pu[:, live], pw[:, live], pt[:, live]
     edges = _edge_functions(pu, pw)
-    live = np.flatnonzero((nj * nk > 0) & reach & edges.pop("proper"))
-    if len(live) == 0:
+    j0, k0, nk = j0[live], k0[live], nk[live]
+    count = nj[live] * nk * edges.pop("proper")  # improper (edge-on) triangles: no candidates
+    if not count.any():
         return
-    count = (nj * nk)[live]
+    tri_index = np.arange(len(live))
     strides = np.array(solid.strides) // solid.itemsize
     toggles = []
     # blocks of whole triangles, a new block every _CANDIDATES_PER_BLOCK candidates
     block = (np.cumsum(count) - count) // _CANDIDATES_PER_BLOCK
     cuts = np.concatenate([[0], np.flatnonzero(np.diff(block)) + 1, [len(live)]])
     for b0, b1 in zip(cuts[:-1], cuts[1:]):
-        tri = live[b0:b1]
+        tri = tri_index[b0:b1]
         cnt = count[b0:b1]
         rep = np.repeat(np.arange(len(tri)), cnt)
         first = np.cumsum(cnt) - cnt
@@ -322,7 +334,7 @@ def _cast_axis(corners, axis, solid, votes):
         inside = np.ones(len(rep), bool)
         weights = []
         for e in range(3):
-            au, aw, du, dw, sign = (edges[key][tr, e] for key in ("au", "aw", "du", "dw", "sign"))
+            au, aw, du, dw, sign = (edges[key][e, tr] for key in ("au", "aw", "du", "dw", "sign"))
             val = du * (kw - aw) - dw * (ju - au)  # bit-identical for both triangles of an edge
             val *= sign  # > 0 inside; 0 on the edge: claimed by the triangle with sign +1 only
             inside &= (val > 0) | ((val == 0) & (sign > 0))
@@ -333,7 +345,7 @@ def _cast_axis(corners, axis, solid, votes):
         tr, j, k = tr[keep], j[keep], k[keep]
         w0, w1, w2 = (wt[keep] for wt in weights)  # weight of the vertex opposite each edge
         # edge e runs from vertex e to e+1, so its weight belongs to vertex e+2
-        depth = (w0 * pt[tr, 2] + w1 * pt[tr, 0] + w2 * pt[tr, 1]) / (w0 + w1 + w2)
+        depth = (w0 * pt[2, tr] + w1 * pt[0, tr] + w2 * pt[1, tr]) / (w0 + w1 + w2)
         row = j * strides[u] + k * strides[w]
         cell = np.floor(depth + 0.5)
         on = (cell >= 0) & (cell < n_a)
@@ -352,20 +364,19 @@ def _cast_axis(corners, axis, solid, votes):
 
 
 def _edge_functions(pu, pw):
-    """Per triangle and edge, the canonical edge (start point, direction) and the side of the
-    opposite vertex, for the watertight point-in-triangle test."""
-    a_idx = np.array([0, 1, 2])
-    b_idx = np.array([1, 2, 0])
-    au, aw, bu, bw = pu[:, a_idx], pw[:, a_idx], pu[:, b_idx], pw[:, b_idx]
+    """Per edge and triangle (arrays (3, m)), the canonical edge (start point, direction) and
+    the side of the opposite corner, for the watertight point-in-triangle test. Edge e runs
+    from corner e to corner e + 1."""
+    nxt, opp = [1, 2, 0], [2, 0, 1]
+    au, aw, bu, bw = pu, pw, pu[nxt], pw[nxt]
     swap = (bu < au) | ((bu == au) & (bw < aw))  # canonical order: lexicographic (u, w)
     au, bu = np.where(swap, bu, au), np.where(swap, au, bu)
     aw, bw = np.where(swap, bw, aw), np.where(swap, aw, bw)
     du, dw = bu - au, bw - aw
-    cu, cw = pu[:, [2, 0, 1]], pw[:, [2, 0, 1]]  # the vertex opposite each edge
-    side = du * (cw - aw) - dw * (cu - au)
+    side = du * (pw[opp] - aw) - dw * (pu[opp] - au)
     sign = np.sign(side)
-    # a triangle is proper in this projection if no corner lies on the opposite edge's line
-    # and the three sides agree (the orientation of a real triangle is the same for all)
-    orient = sign * np.where(swap, -1.0, 1.0)
-    proper = (sign != 0).all(1) & (orient == orient[:, :1]).all(1)
+    # proper in this projection: no corner on the line of the opposite edge, and the three
+    # edges agree on the orientation (they do for any triangle of non-zero projected area)
+    orient = np.where(swap, -sign, sign)
+    proper = (sign != 0).all(0) & (orient == orient[0]).all(0)
     return {"au": au, "aw": aw, "du": du, "dw": dw, "sign": sign, "proper": proper}

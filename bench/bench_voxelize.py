@@ -1,0 +1,123 @@
+"""Voxelizer benchmark: core.voxelize against trimesh's ``voxelized`` at equal pitch, same run.
+
+One command, prints a table (and writes it as Markdown with --markdown FILE):
+
+    .venv/bin/python bench/bench_voxelize.py [--resolutions 256 512] [--skip-trimesh]
+
+For each shared real scene and a 1.3 M-triangle synthetic sphere (icosphere level 8, randomly
+rotated), at each resolution (voxels along the longest side): seconds, triangles/s, voxels/s
+(grid voxels per second), and whether a space the geometry closes stays sealed (a probe
+point whose 6-connected empty component must not be the outside's).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import cc3d  # noqa: E402
+import trimesh  # noqa: E402
+
+from core import voxelize  # noqa: E402
+from tests.core.scenes import read_obj, scene_path  # noqa: E402
+
+# a point each scene's geometry closes off from the outside (None: nothing is closed)
+PROBES = {
+    "cornell_box": (-2.6, 4.3, -2.5),  # inside the tall block (six unwelded quads)
+    "sponza_crytek_lowpoly": None,  # open to the sky
+    "oa_rpg3dm2": (-260.0, 328.0, 485.0),  # an upper hall; the sky shell closes the level
+    "sphere_1.3M": (0.0, 0.0, 0.0),
+}
+
+
+def synthetic_sphere():
+    mesh = trimesh.creation.icosphere(subdivisions=8)
+    rot = trimesh.transformations.random_rotation_matrix(np.random.default_rng(0).random(3))
+    mesh.apply_transform(rot)
+    return np.asarray(mesh.vertices), np.asarray(mesh.faces)
+
+
+def sealed(solid, probe_index):
+    """True if the probe voxel is empty and not 6-connected to the grid's outside layer."""
+    padded = np.pad(solid, 1)  # an empty shell: the outside
+    labels = cc3d.connected_components(~padded, connectivity=6)
+    idx = tuple(np.asarray(probe_index) + 1)
+    if any(i < 0 or i >= n for i, n in zip(idx, padded.shape)) or padded[idx]:
+        return "probe on wall"
+    return "yes" if labels[idx] != labels[0, 0, 0] else "LEAKS"
+
+
+def run_ours(v, t, res, probe):
+    t0 = time.perf_counter()
+    grid = voxelize(v, t, resolution=res, max_voxels=10**9)
+    sec = time.perf_counter() - t0
+    seal = "-" if probe is None else sealed(grid.solid, grid.to_voxel(probe))
+    return grid, sec, seal
+
+
+def run_trimesh(v, t, pitch, probe):
+    mesh = trimesh.Trimesh(v, t, process=False)
+    t0 = time.perf_counter()
+    vg = mesh.voxelized(pitch)
+    matrix = vg.matrix
+    sec = time.perf_counter() - t0
+    seal = "-"
+    if probe is not None:
+        index = np.round((np.asarray(probe) - vg.transform[:3, 3]) / pitch).astype(int)
+        seal = sealed(matrix, index)
+    return matrix, sec, seal
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--resolutions", type=int, nargs="+", default=[256, 512])
+    parser.add_argument("--skip-trimesh", action="store_true")
+    parser.add_argument("--markdown", type=Path)
+    args = parser.parse_args(argv)
+
+    cases = []
+    for name in ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2"):
+        path = scene_path(name)
+        if path is None:
+            print(f"skipping {name}: shared scenes not found", file=sys.stderr)
+            continue
+        v, t, _ = read_obj(path)
+        cases.append((name, v, t))
+    cases.append(("sphere_1.3M", *synthetic_sphere()))
+
+    header = ("mesh", "triangles", "res", "grid", "ours s", "ours tri/s", "ours vox/s", "ours sealed",
+              "trimesh s", "trimesh tri/s", "trimesh sealed", "speed-up")
+    rows = []
+    for name, v, t in cases:
+        for res in args.resolutions:
+            grid, sec, seal = run_ours(v, t, res, PROBES[name])
+            voxels = grid.solid.size
+            row = [name, f"{len(t):,}", str(res), "x".join(map(str, grid.shape)), f"{sec:.2f}",
+                   f"{len(t) / sec:,.0f}", f"{voxels / sec:,.0f}", seal]
+            if args.skip_trimesh:
+                row += ["-", "-", "-", "-"]
+            else:
+                _, tsec, tseal = run_trimesh(v, t, grid.voxel_size, PROBES[name])
+                row += [f"{tsec:.2f}", f"{len(t) / tsec:,.0f}", tseal, f"{tsec / sec:.1f}x"]
+            rows.append(row)
+            print("  ".join(row), flush=True)
+            del grid
+
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    lines = ["| " + " | ".join(h.ljust(w) for h, w in zip(header, widths)) + " |",
+             "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+    lines += ["| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |" for r in rows]
+    print()
+    print("\n".join(lines))
+    if args.markdown:
+        args.markdown.write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
