@@ -7,12 +7,16 @@ One command, prints a table (and writes it as Markdown with --markdown FILE):
 For each shared real scene and a 1.3 M-triangle synthetic sphere (icosphere level 8, randomly
 rotated), at each resolution (voxels along the longest side): seconds, triangles/s, voxels/s
 (grid voxels per second), and whether a space the geometry closes stays sealed (a probe
-point whose 6-connected empty component must not be the outside's).
+point whose 6-connected empty component must not be the outside's). trimesh runs in a child
+process limited to TRIMESH_SECONDS and TRIMESH_BYTES; a failure is reported, not fatal.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import resource
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -61,6 +65,40 @@ def run_ours(v, t, res, probe):
     return grid, sec, seal
 
 
+# trimesh runs in a child process with these limits (it can need many GB and many minutes)
+TRIMESH_SECONDS = 150
+TRIMESH_BYTES = 6 * 2**30
+
+
+def run_trimesh_child(name, pitch):
+    """Run trimesh in a limited child process; returns (seconds or None, sealed or reason)."""
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (TRIMESH_BYTES, TRIMESH_BYTES))
+
+    cmd = [sys.executable, __file__, "--child", name, repr(pitch)]
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=TRIMESH_SECONDS, preexec_fn=limit)
+    except subprocess.TimeoutExpired:
+        return None, f"timeout > {TRIMESH_SECONDS} s"
+    if out.returncode != 0:
+        last = (out.stderr.strip().splitlines() or ["crashed"])[-1]
+        if "MemoryError" in out.stderr or out.returncode < 0:
+            last = f"out of memory (> {TRIMESH_BYTES / 2**30:.0f} GB)"
+        return None, last[:60]
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    return res["seconds"], res["sealed"]
+
+
+def load_case(name):
+    if name == "sphere_1.3M":
+        return synthetic_sphere()
+    path = scene_path(name)
+    if path is None:
+        return None
+    v, t, _ = read_obj(path)
+    return v, t
+
+
 def run_trimesh(v, t, pitch, probe):
     mesh = trimesh.Trimesh(v, t, process=False)
     t0 = time.perf_counter()
@@ -79,17 +117,21 @@ def main(argv=None):
     parser.add_argument("--resolutions", type=int, nargs="+", default=[256, 512])
     parser.add_argument("--skip-trimesh", action="store_true")
     parser.add_argument("--markdown", type=Path)
+    parser.add_argument("--child", nargs=2, metavar=("MESH", "PITCH"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.child:
+        v, t = load_case(args.child[0])
+        _, sec, seal = run_trimesh(v, t, float(args.child[1]), PROBES[args.child[0]])
+        print(json.dumps({"seconds": sec, "sealed": seal}))
+        return
 
     cases = []
-    for name in ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2"):
-        path = scene_path(name)
-        if path is None:
+    for name in ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2", "sphere_1.3M"):
+        case = load_case(name)
+        if case is None:
             print(f"skipping {name}: shared scenes not found", file=sys.stderr)
             continue
-        v, t, _ = read_obj(path)
-        cases.append((name, v, t))
-    cases.append(("sphere_1.3M", *synthetic_sphere()))
+        cases.append((name, *case))
 
     header = ("mesh", "triangles", "res", "grid", "ours s", "ours tri/s", "ours vox/s", "ours sealed",
               "trimesh s", "trimesh tri/s", "trimesh sealed", "speed-up")
@@ -103,8 +145,11 @@ def main(argv=None):
             if args.skip_trimesh:
                 row += ["-", "-", "-", "-"]
             else:
-                _, tsec, tseal = run_trimesh(v, t, grid.voxel_size, PROBES[name])
-                row += [f"{tsec:.2f}", f"{len(t) / tsec:,.0f}", tseal, f"{tsec / sec:.1f}x"]
+                tsec, tseal = run_trimesh_child(name, grid.voxel_size)
+                if tsec is None:
+                    row += ["-", "-", f"fails: {tseal}", "-"]
+                else:
+                    row += [f"{tsec:.2f}", f"{len(t) / tsec:,.0f}", tseal, f"{tsec / sec:.0f}x"]
             rows.append(row)
             print("  ".join(row), flush=True)
             del grid
