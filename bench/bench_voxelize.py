@@ -7,7 +7,8 @@ One command, prints a table (and writes it as Markdown with --markdown FILE):
 For each shared real scene and a 1.3 M-triangle synthetic sphere (icosphere level 8, randomly
 rotated), at each resolution (voxels along the longest side): seconds, triangles/s, voxels/s
 (grid voxels per second), and whether a space the geometry closes stays sealed (a probe
-point whose 6-connected empty component must not be the outside's). trimesh runs in a child
+point whose 6-connected empty component must not be the outside's). Then the wall thickness
+of ours, of an exact plane-box overlap and of trimesh on random planes (``--walls``: only that). trimesh runs in a child
 process limited to TRIMESH_SECONDS and TRIMESH_BYTES; a failure is reported, not fatal.
 """
 
@@ -112,17 +113,57 @@ def run_trimesh(v, t, pitch, probe):
     return matrix, sec, seal
 
 
+def wall_thickness(planes=40, res=48, seed=0):
+    """Voxels per voxel-area of a zero-thickness wall at random orientations: ours, the exact
+    plane-box overlap (conservative voxelization) on the same grid, and trimesh; and how many of
+    trimesh's walls split space (6-separate) at all."""
+    rng = np.random.default_rng(seed)
+    ours, overlap, theirs, bound, split = [], [], [], [], 0
+    size = 2.0 / res
+    for _ in range(planes):
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        a = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
+        a /= np.linalg.norm(a)
+        b = np.cross(n, a)
+        v, t = 3 * np.array([a + b, -a + b, -a - b, a - b]), [[0, 1, 2], [0, 2, 3]]
+        grid = voxelize(v, t, voxel_size=size, bounds=[[-1.0] * 3, [1.0] * 3])
+        centre = grid.to_world(np.indices(grid.shape).reshape(3, -1).T)
+        inner = (np.abs(centre) < 0.5).all(1)  # count in the middle cube, away from the bounds
+        s, r = rng.uniform(-1, 1, (2, 200_000))
+        area = 4 * (np.abs(s[:, None] * a + r[:, None] * b) < 0.5).all(1).mean() / size**2
+        ours.append((grid.solid.ravel() & inner).sum() / area)
+        overlap.append(((np.abs(centre @ n) <= np.abs(n).sum() * size / 2) & inner).sum() / area)
+        bound.append(np.abs(n).max())
+        vg = trimesh.Trimesh(v, t).voxelized(size)
+        theirs.append((np.abs(vg.points) < 0.5).all(1).sum() / area)
+        split += cc3d.connected_components(~vg.matrix, connectivity=6, return_N=True)[1] >= 2
+    return {"ours": float(np.mean(ours)), "|n|_inf": float(np.mean(bound)),
+            "box overlap": float(np.mean(overlap)), "trimesh": float(np.mean(theirs)),
+            "trimesh walls that split space": f"{split} of {planes}"}
+
+
+def print_walls():
+    print("\nwall thickness, voxels per voxel-area of a zero-thickness wall (40 random orientations, 48 per side):")
+    for key, val in wall_thickness().items():
+        print(f"  {key:32s} {val if isinstance(val, str) else f'{val:.3f}'}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--resolutions", type=int, nargs="+", default=[256, 512])
     parser.add_argument("--skip-trimesh", action="store_true")
     parser.add_argument("--markdown", type=Path)
+    parser.add_argument("--walls", action="store_true", help="only the wall-thickness comparison")
     parser.add_argument("--child", nargs=2, metavar=("MESH", "PITCH"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
         v, t = load_case(args.child[0])
         _, sec, seal = run_trimesh(v, t, float(args.child[1]), PROBES[args.child[0]])
         print(json.dumps({"seconds": sec, "sealed": seal}))
+        return
+    if args.walls:
+        print_walls()
         return
 
     cases = []
@@ -162,6 +203,7 @@ def main(argv=None):
     print("\n".join(lines))
     if args.markdown:
         args.markdown.write_text("\n".join(lines) + "\n")
+    print_walls()
 
 
 if __name__ == "__main__":

@@ -19,10 +19,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import cc3d
 import numpy as np
 
 from . import budget
 from ._mesh import as_mesh, corner_columns, degenerate
+from ._validate import as_solid
 
 # Candidate (triangle, lattice point) pairs tested in one vectorized block: bounds the
 # voxelizer's transient memory to about 100 bytes x this, whatever the mesh.
@@ -198,10 +200,6 @@ def keep_reachable(solid, seeds) -> np.ndarray:
     >>> keep_reachable(s, [[0, 0, 0]])[:, 0, 0].tolist()
     [False, False, True, True, True]
     """
-    import cc3d
-
-    from ._validate import as_solid
-
     solid = as_solid(solid)
     seeds = np.asarray(seeds)
     if seeds.ndim == 1:
