@@ -326,11 +326,12 @@ def test_sponza_courtyard_is_open_to_the_sky(res):
     labels = cc3d.connected_components(~grid.solid, connectivity=6)
     courtyard, sky = (0.0, 0.0, 1.0), (0.0, 0.0, 3.12 + grid.voxel_size / 2)
     assert component_of(grid, labels, courtyard) == component_of(grid, labels, sky) == labels[0, 0, 0]
-    # capped just below the top, the roofs and walls close the courtyard except for its open top
-    capped = voxelize(v, t, voxel_size=grid.voxel_size, bounds=[v.min(0) - 0.1, [v[:, 0].max() + 0.1,
-                                                                                   v[:, 1].max() + 0.1, 2.0]])
+    # capped at 2 m, below the roofline, the outer walls close the building: the courtyard
+    # is then sealed from the space around it
+    top = [v[:, 0].max() + 0.1, v[:, 1].max() + 0.1, 2.0]
+    capped = voxelize(v, t, voxel_size=grid.voxel_size, bounds=[v.min(0) - 0.1, top])
     labels = cc3d.connected_components(~capped.solid, connectivity=6)
-    assert component_of(capped, labels, courtyard) != 0
+    assert component_of(capped, labels, courtyard) not in (0, labels[0, 0, 0])
 
 
 # --- conventions ---
