@@ -124,44 +124,49 @@ def _dilate_axis(rad: np.ndarray, rmax: int):
     fwd = _half_pass(keys, r2)
     # The other half is the same sweep on the reversed lines, with positions counted from
     # the far end, so that there too the maximum picks the nearest of equal balls.
-    # (Contiguous copies keep the flat index arithmetic of the scatter simple.)
+    # (Contiguous copies keep the flat index arithmetic of the scatter simple.) Its last
+    # sweep merges the two halves plane by plane, while the planes are in cache.
     r_rev = r2[::-1].copy()
     np.left_shift(r_rev, bits, out=keys, casting="unsafe")
     keys |= pos
-    bwd = _half_pass(keys, r_rev)[::-1]
-    del keys, r_rev
-    # Larger ball first; between equal balls the nearer centre; at equal distance the
-    # one further along the axis. Small types keep the temporaries small.
-    mask = (1 << bits) - 1
-    rf = np.right_shift(fwd, bits).astype(np.int16)
-    rb = np.right_shift(bwd, bits).astype(np.int16)
-    take_b = rb > rf
-    tie = rb == rf
-    np.maximum(rf, rb, out=rf)
-    del rb
-    out_r = rf.reshape(rad.shape)
-    jf = (fwd & mask).astype(np.int16)
-    del fwd
-    jb = (bwd & mask).astype(np.int16)
-    del bwd
-    np.subtract(n - 1, jb, out=jb)
-    here = np.arange(n, dtype=np.int16)[:, None]
-    gap_b = jb - here
-    gap_f = here - jf
-    tie &= gap_b <= gap_f
-    del gap_b, gap_f
+    out_r = np.empty(r2.shape, np.int16)
+    out_src = np.empty(r2.shape, np.int16)
+    _half_pass(keys, r_rev, merge=(fwd, bits, out_r, out_src))
+    return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
+
+
+def _merge_plane(f, b, i, k, mask, bits, out_r, out_src, t):
+    """Merge the forward key ``f`` and the backward key ``b`` of plane ``i`` (``k = n-1-i``).
+
+    Larger ball first; between equal balls the nearer centre; at equal distance the one
+    further along the axis (the backward one).
+    """
+    rf, rb, jf, jb, take_b, tie, le = t
+    np.right_shift(f, bits, out=rf, casting="unsafe")
+    np.right_shift(b, bits, out=rb, casting="unsafe")
+    np.greater(rb, rf, out=take_b)
+    np.equal(rb, rf, out=tie)
+    np.maximum(rf, rb, out=out_r)
+    np.bitwise_and(f, mask, out=jf, casting="unsafe")  # the forward centre is at jf
+    np.bitwise_and(b, mask, out=jb, casting="unsafe")  # the backward one at n-1-jb
+    np.subtract(k, jb, out=rb)  # distance to the backward centre
+    np.subtract(i, jf, out=rf)  # distance to the forward centre
+    np.less_equal(rb, rf, out=le)
+    tie &= le
     take_b |= tie
-    del tie
-    np.copyto(jf, jb, where=take_b)
-    out_src = jf.view(np.uint16).reshape(rad.shape)
-    return out_r, out_src
+    np.subtract(i + k, jb, out=jb)  # the backward centre's position
+    np.subtract(jb, jf, out=jb)
+    np.multiply(jb, take_b, out=jb)
+    np.add(jf, jb, out=out_src)
 
 
-def _half_pass(keys: np.ndarray, r: np.ndarray) -> np.ndarray:
+def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
     """``out[i] = max {keys[j] : j <= i < j + r[j]}`` along axis 0 of (n, P) arrays.
 
     ``r`` must be 1-Lipschitz along axis 0; ``keys[j]`` must order like ``r[j]``. Both
-    C-contiguous. Returns a new (n, P) array.
+    C-contiguous. Returns a new (n, P) array; or, given ``merge = (forward, bits, out_r,
+    out_src)`` (this being the backward half on reversed lines), merges each finished
+    plane with the forward half into ``out_r`` and ``out_src`` and returns None.
 
     Block structure: a block opens at the first voxel not covered by the ball that
     opened the previous block, so every ball alive at ``i`` either lies in ``i``'s block
@@ -223,13 +228,20 @@ def _half_pass(keys: np.ndarray, r: np.ndarray) -> np.ndarray:
             np.maximum.at(late[n - 1], flat[off] % p, vals[off])
     # Backward running maximum of the late balls, restarting at each block start.
     run[...] = 0
+    if merge is not None:
+        fwd, bits, out_r, out_src = merge
+        mask = (1 << bits) - 1
+        tmp = tuple(np.empty(p, np.int16) for _ in range(4)) + tuple(np.empty(p, bool) for _ in range(3))
     for k in range(n - 1, -1, -1):
         np.maximum(run, late[k], out=run)
         np.maximum(best[k], run, out=best[k])
+        if merge is not None:
+            i = n - 1 - k
+            _merge_plane(fwd[i], best[k], i, k, mask, bits, out_r[i], out_src[i], tmp)
         if k:
             np.logical_not(opens[k], out=cont)
             np.multiply(run, cont, out=run)
-    return best
+    return None if merge is not None else best
 
 
 def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
