@@ -1,0 +1,79 @@
+"""Exports of a run: PLY and JSON (pure Python, :mod:`.exchange`), glTF and USD (Blender's
+exporters, applied to the portal objects of the OpenPortals collection)."""
+
+from __future__ import annotations
+
+import os
+
+import bpy
+
+from . import exchange, objects
+
+FORMATS = ("ply", "json", "gltf", "usd")
+
+
+def _portal_objects():
+    coll = bpy.data.collections.get(objects.PORTALS)
+    return [] if coll is None else [o for o in coll.objects if o.get("openportals") == "portal"]
+
+
+def _with_selection(scene, obs, fn):
+    """Run ``fn`` with exactly ``obs`` selected in the scene's first view layer, then restore."""
+    vl = bpy.context.view_layer if bpy.context.scene == scene else scene.view_layers[0]
+    before = [o for o in scene.objects if o.select_get(view_layer=vl)]
+    active = vl.objects.active
+    try:
+        for o in before:
+            o.select_set(False, view_layer=vl)
+        for o in obs:
+            o.select_set(True, view_layer=vl)
+        return fn()
+    finally:
+        for o in obs:
+            o.select_set(False, view_layer=vl)
+        for o in before:
+            o.select_set(True, view_layer=vl)
+        vl.objects.active = active
+
+
+def export_gltf(scene, path):
+    """The portal objects as glTF (``.gltf`` + ``.bin``, or ``.glb``): point attributes
+    ``_PORTAL_ID``, ``_REGION_A``, ``_REGION_B`` (glTF custom attributes), Y up."""
+    obs = _portal_objects()
+    fmt = "GLB" if path.endswith(".glb") else "GLTF_SEPARATE"
+    _with_selection(scene, obs, lambda: bpy.ops.export_scene.gltf(
+        filepath=path, export_format=fmt, use_selection=True, export_attributes=True,
+        export_materials="NONE", export_yup=True, export_apply=False))
+    return path
+
+
+def export_usd(scene, path):
+    """The portal objects as USD (attributes become primvars)."""
+    obs = _portal_objects()
+    _with_selection(scene, obs, lambda: bpy.ops.wm.usd_export(
+        filepath=path, selected_objects_only=True, export_materials=False))
+    return path
+
+
+def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem="portals"):
+    """Write the requested formats into ``out_dir``; returns {format: path}. glTF and USD need
+    the run's objects to exist (made by :func:`objects.build`)."""
+    bad = set(formats) - set(FORMATS)
+    if bad:
+        raise exchange_error(f"Unknown export format(s): {', '.join(sorted(bad))}")
+    os.makedirs(out_dir, exist_ok=True)
+    out = {}
+    if "ply" in formats:
+        out["ply"] = exchange.write_ply(os.path.join(out_dir, stem + ".ply"), extraction)
+    if "json" in formats:
+        out["json"] = exchange.write_json(os.path.join(out_dir, stem + ".json"), extraction)
+    if "gltf" in formats and extraction.portals:
+        out["gltf"] = export_gltf(scene, os.path.join(out_dir, stem + ".gltf"))
+    if "usd" in formats and extraction.portals:
+        out["usd"] = export_usd(scene, os.path.join(out_dir, stem + ".usdc"))
+    return out
+
+
+def exchange_error(msg):
+    from .run import OpenPortalsError
+    return OpenPortalsError(msg)

@@ -1,0 +1,247 @@
+"""Blender data from an :class:`run.Extraction`: portal objects, region overlays, materials, rays.
+
+All data of a run is made at once, on the main thread, into a fresh collection; only when
+everything exists is the previous "OpenPortals" collection removed and the new one put in its
+place, so a failure leaves the scene as it was and a rerun never duplicates.
+"""
+
+from __future__ import annotations
+
+import json
+
+import bpy
+import numpy as np
+
+from . import exchange, geometry, rays
+from .scene import TAG
+
+COLLECTION = "OpenPortals"
+PORTALS = "OpenPortals Portals"
+OVERLAY = "OpenPortals Regions"
+RAYS = "OpenPortals Rays"
+MAT_OVERLAY = "OpenPortals Regions"
+MAT_PORTAL = "OpenPortals Portal"
+MAT_RAYS = "OpenPortals Rays"
+
+
+class _Made:
+    """Every datablock made so far, to remove them all if the run fails."""
+
+    def __init__(self):
+        self.ids = []
+        self.names = []  # (idblock, wanted name): renamed once the old data is gone
+
+    def add(self, idblock):
+        self.ids.append(idblock)
+        return idblock
+
+    def remove_all(self):
+        for idb in reversed(self.ids):
+            try:
+                _remove_id(idb)
+            except ReferenceError:
+                pass
+        self.ids.clear()
+
+
+def _remove_id(idb):
+    coll = {bpy.types.Object: bpy.data.objects, bpy.types.Mesh: bpy.data.meshes,
+            bpy.types.Material: bpy.data.materials, bpy.types.Collection: bpy.data.collections,
+            bpy.types.Curves: bpy.data.hair_curves}
+    for t, c in coll.items():
+        if isinstance(idb, t):
+            c.remove(idb)
+            return
+
+
+def _mesh(name, polys: geometry.Polygons, made):
+    verts, faces = geometry.mesh_arrays(polys)
+    if len(verts):
+        verts, inv = np.unique(np.round(verts, 9), axis=0, return_inverse=True)
+        faces = inv.reshape(-1)[faces]
+    me = made.add(bpy.data.meshes.new(name))
+    me[TAG] = "mesh"
+    made.names.append((me, name))
+    me.vertices.add(len(verts))
+    me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
+    me.loops.add(faces.size)
+    me.loops.foreach_set("vertex_index", faces.astype(np.int32).ravel())
+    me.polygons.add(len(faces))
+    me.polygons.foreach_set("loop_start", np.arange(0, faces.size, 4, dtype=np.int32))
+    me.update()
+    return me
+
+
+def _attr(me, name, kind, domain, values):
+    a = me.attributes.new(name, kind, domain)
+    key = {"INT": "value", "FLOAT": "value", "FLOAT_COLOR": "color", "BYTE_COLOR": "color"}[kind]
+    dtype = np.int32 if kind == "INT" else np.float32
+    a.data.foreach_set(key, np.ascontiguousarray(values, dtype).ravel())
+    return a
+
+
+def _attribute_material(name, attribute, made, alpha=1.0, emission=0.0):
+    """A material showing a colour attribute in EEVEE, Cycles and Material Preview."""
+    mat = bpy.data.materials.get(name)
+    if mat is not None and mat.get(TAG):
+        return mat
+    mat = made.add(bpy.data.materials.new(name))
+    mat[TAG] = "material"
+    mat.use_nodes = True
+    nt = mat.node_tree
+    bsdf = next(n for n in nt.nodes if n.type == "BSDF_PRINCIPLED")
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = "GEOMETRY"
+    attr.attribute_name = attribute
+    attr.location = (-300, 200)
+    nt.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
+    bsdf.inputs["Roughness"].default_value = 0.8
+    if emission:
+        nt.links.new(attr.outputs["Color"], bsdf.inputs["Emission Color"])
+        bsdf.inputs["Emission Strength"].default_value = emission
+    if alpha < 1.0:
+        bsdf.inputs["Alpha"].default_value = alpha
+        if hasattr(mat, "surface_render_method"):
+            mat.surface_render_method = "BLENDED"
+    mat.diffuse_color = (0.8, 0.8, 0.8, alpha)
+    return mat
+
+
+def _object(name, data, coll, made, kind):
+    ob = made.add(bpy.data.objects.new(name, data))
+    ob[TAG] = kind
+    made.names.append((ob, name))
+    coll.objects.link(ob)
+    return ob
+
+
+def remove_collection(name=COLLECTION):
+    """Remove a collection made by the add-on with its objects, meshes and child collections."""
+    coll = bpy.data.collections.get(name)
+    if coll is None or not coll.get(TAG):
+        return
+    for child in list(coll.children):
+        remove_collection(child.name)
+    for ob in list(coll.objects):
+        data = ob.data
+        bpy.data.objects.remove(ob)
+        if data is not None and data.users == 0 and data.get(TAG):
+            _remove_id(data)
+    bpy.data.collections.remove(coll)
+
+
+def build(scene, extraction):
+    """Make the run's collection (portals, overlay) and put it in place of the previous one.
+
+    Returns the new collection. On any error, everything made is removed and the previous
+    collection is untouched.
+    """
+    made = _Made()
+    try:
+        root = made.add(bpy.data.collections.new(COLLECTION + " (new)"))
+        root[TAG] = "collection"
+        pcoll = made.add(bpy.data.collections.new(PORTALS + " (new)"))
+        pcoll[TAG] = "collection"
+        root.children.link(pcoll)
+
+        # Region overlay: each scene-voxel face coloured by the region of the empty voxel it faces.
+        op = extraction.overlay_polygons
+        colors = geometry.region_colors(len(extraction.regions))
+        me = _mesh(OVERLAY, op, made)
+        _attr(me, "region", "INT", "FACE", op.group)
+        _attr(me, "region_color", "FLOAT_COLOR", "FACE", colors[op.group])
+        # Colour attributes proper (solid-mode "Attribute" colouring) live on points or corners.
+        _attr(me, "region_color_corner", "BYTE_COLOR", "CORNER", np.repeat(colors[op.group], 4, 0))
+        me.color_attributes.active_color_name = "region_color_corner"
+        me.color_attributes.render_color_index = me.color_attributes.active_color_index
+        # Emission keeps the colours readable inside closed rooms lit by nothing.
+        me.materials.append(_attribute_material(MAT_OVERLAY, "region_color", made, emission=0.6))
+        ov = _object(OVERLAY, me, root, made, "overlay")
+        ov["regions"] = len(extraction.regions)
+
+        # Portals: one object per portal, faces merged into rectangles.
+        pp = extraction.portal_polygons
+        pmat = _attribute_material(MAT_PORTAL, "portal_color", made, alpha=0.6, emission=0.5)
+        table = exchange.portal_face_table(extraction)
+        vs2 = extraction.grid.voxel_size ** 2
+        for i, portal in enumerate(extraction.portals):
+            sel = pp.group == i
+            sub = pp.select(sel)
+            name = exchange.portal_name(portal.regions)
+            pm = _mesh(name, sub, made)
+            a, b = portal.regions
+            nf = len(sub)
+            _attr(pm, "portal_id", "INT", "FACE", np.full(nf, i))
+            _attr(pm, "region_a", "INT", "FACE", np.full(nf, a))
+            _attr(pm, "region_b", "INT", "FACE", np.full(nf, b))
+            _attr(pm, "area", "FLOAT", "FACE", table["area"][sel])
+            nv = len(pm.vertices)
+            # Point-domain copies with glTF's custom-attribute prefix, so they survive export.
+            _attr(pm, "_portal_id", "INT", "POINT", np.full(nv, i))
+            _attr(pm, "_region_a", "INT", "POINT", np.full(nv, a))
+            _attr(pm, "_region_b", "INT", "POINT", np.full(nv, b))
+            col = (0.5 * (colors[a] + colors[b])).copy()
+            col[3] = 1.0
+            _attr(pm, "portal_color", "FLOAT_COLOR", "FACE", np.repeat(col[None], nf, 0))
+            pm.materials.append(pmat)
+            po = _object(name, pm, pcoll, made, "portal")
+            po["portal_id"] = i
+            po["regions"] = [int(a), int(b)]
+            po["area"] = float(portal.area) * vs2
+            po["face_count"] = int(portal.face_count)
+            po.color = tuple(float(x) for x in col)
+
+        root["stats"] = json.dumps(extraction.stats)
+    except BaseException:
+        made.remove_all()
+        raise
+    # Everything exists: swap it in (keeping a previous ray bundle out: it belongs to the old run).
+    remove_collection(COLLECTION)
+    remove_collection(PORTALS)
+    root.name = COLLECTION
+    pcoll.name = PORTALS
+    for idb, name in made.names:
+        idb.name = name
+    scene.collection.children.link(root)
+    return root
+
+
+def build_rays(scene, origins, directions, lengths, outcome, radius):
+    """Replace the ray bundle object: a Curves object (renders in EEVEE and Cycles), one
+    two-point curve per ray, coloured by outcome (curve attributes ``outcome`` and ``outcome_color``)."""
+    made = _Made()
+    n = len(origins)
+    try:
+        cv = made.add(bpy.data.hair_curves.new(RAYS))
+        cv[TAG] = "rays"
+        cv.add_curves([2] * n)
+        pts = np.stack([origins, origins + directions * lengths[:, None]], 1).reshape(-1, 3)
+        cv.position_data.foreach_set("vector", pts.astype(np.float32).ravel())
+        rad = cv.attributes.get("radius") or cv.attributes.new("radius", "FLOAT", "POINT")
+        rad.data.foreach_set("value", np.full(2 * n, radius, np.float32))
+        a = cv.attributes.new("outcome", "INT", "CURVE")
+        a.data.foreach_set("value", outcome.astype(np.int32))
+        table = np.array([rays.OUTCOME_COLORS[k] for k in rays.OUTCOMES], np.float32)
+        c = cv.attributes.new("outcome_color", "FLOAT_COLOR", "CURVE")
+        c.data.foreach_set("color", table[outcome].ravel())
+        cv.materials.append(_attribute_material(MAT_RAYS, "outcome_color", made, emission=1.0))
+        root = bpy.data.collections.get(COLLECTION)
+        if root is None or not root.get(TAG):
+            root = made.add(bpy.data.collections.new(COLLECTION))
+            root[TAG] = "collection"
+            scene.collection.children.link(root)
+        old = bpy.data.objects.get(RAYS)
+        ob = made.add(bpy.data.objects.new(RAYS + " (new)", cv))
+        ob[TAG] = "rays"
+        root.objects.link(ob)
+    except BaseException:
+        made.remove_all()
+        raise
+    if old is not None and old.get(TAG):
+        data = old.data
+        bpy.data.objects.remove(old)
+        if data is not None and data.users == 0:
+            _remove_id(data)
+    ob.name = RAYS
+    cv.name = RAYS
+    return ob

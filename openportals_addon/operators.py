@@ -1,0 +1,291 @@
+"""Operators: Extract Portals (modal with progress and ESC, or synchronous from scripts),
+Launch Ray Bundle, Export. Thin: gather from Blender, call :mod:`.run`, make data with
+:mod:`.objects`."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, StringProperty
+
+from . import objects, rays, run, scene as scene_mod
+
+# The last extraction per scene, for the ray bundle (session memory, never saved).
+_CACHE = {}
+
+
+def _progress_printer(stage, frac):
+    print(f"OpenPortals: {frac * 100:3.0f}% {stage}", flush=True)
+
+
+def prepare(context, scene=None):
+    """Main-thread part before the computation: settings, triangles, bounds."""
+    scene = scene or context.scene
+    props = scene.openportals
+    settings = props.to_settings()
+    v, t, info = scene_mod.gather(context, scene, settings=props)
+    bounds = scene_mod.bounds_of(props)
+    return settings, v, t, bounds, info
+
+
+def finish(scene, extraction, info, key):
+    """Main-thread part after the computation: all Blender data at once."""
+    stats = dict(extraction.stats)
+    stats["objects"] = len(info["objects"])
+    t = time.perf_counter()
+    objects.build(scene, extraction)
+    stats["seconds"]["blender_data"] = round(time.perf_counter() - t, 4)
+    scene.openportals.stats_json = json.dumps(stats)
+    scene.openportals.ray_stats_json = ""
+    _CACHE[scene.name] = (key, extraction)
+    return stats
+
+
+def extract_scene(context, scene=None, progress=None):
+    """Run a whole extraction synchronously on ``scene`` and make its objects; returns the
+    :class:`run.Extraction`. Raises :class:`run.OpenPortalsError` on bad input."""
+    scene = scene or context.scene
+    settings, v, t, bounds, info = prepare(context, scene)
+    ex = run.extract(v, t, settings, bounds, progress=progress)
+    finish(scene, ex, info, scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds)))))
+    return ex
+
+
+def _summary(stats):
+    s = stats["shape"]
+    return (f"OpenPortals: {stats['regions']} regions, {stats['portals']} portals on a "
+            f"{s[0]}x{s[1]}x{s[2]} grid in {stats['seconds']['total']:.2f} s")
+
+
+class OPENPORTALS_OT_extract(bpy.types.Operator):
+    """Voxelize the scene, find its regions and portals, and show them in the OpenPortals collection"""
+
+    bl_idname = "openportals.extract"
+    bl_label = "Extract Portals"
+    bl_options = {"REGISTER", "UNDO"}
+
+    _timer = None
+    _thread = None
+    _state = None
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None
+
+    def execute(self, context):
+        progress = _progress_printer if bpy.app.background else None
+        try:
+            ex = extract_scene(context, progress=progress)
+        except run.OpenPortalsError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        except Exception as exc:  # never a traceback in the user's face; the console has the detail
+            self.report({"ERROR"}, f"OpenPortals failed: {type(exc).__name__}: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, _summary(ex.stats))
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            settings, v, t, bounds, info = prepare(context)
+        except run.OpenPortalsError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self._info = info
+        self._key = scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds))))
+        state = self._state = {"stage": "start", "frac": 0.0, "cancel": False, "result": None, "error": None}
+
+        def work():
+            try:
+                state["result"] = run.extract(
+                    v, t, settings, bounds, cancelled=lambda: state["cancel"],
+                    progress=lambda s, f: state.update(stage=s, frac=f))
+            except run.Cancelled:
+                pass
+            except Exception as exc:  # reported on the main thread
+                state["error"] = exc
+
+        self._thread = threading.Thread(target=work, name="openportals-extract", daemon=True)
+        self._thread.start()
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.progress_begin(0, 100)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def _end(self, context):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        wm.openportals_progress = 0.0
+        wm.openportals_stage = ""
+        context.workspace.status_text_set(None)
+        for area in context.screen.areas:
+            area.tag_redraw()
+
+    def modal(self, context, event):
+        state = self._state
+        if event.type == "ESC":
+            state["cancel"] = True
+            self._end(context)
+            self.report({"WARNING"}, "OpenPortals: cancelled, scene unchanged")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        wm = context.window_manager
+        pct = 100.0 * state["frac"]
+        wm.progress_update(int(pct))
+        wm.openportals_progress = pct
+        wm.openportals_stage = state["stage"]
+        context.workspace.status_text_set(f"OpenPortals: {state['stage']} ({pct:.0f}%), Esc to cancel")
+        for area in context.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+        if self._thread.is_alive():
+            return {"RUNNING_MODAL"}
+        self._end(context)
+        if state["error"] is not None:
+            exc = state["error"]
+            msg = str(exc) if isinstance(exc, run.OpenPortalsError) else f"OpenPortals failed: {type(exc).__name__}: {exc}"
+            self.report({"ERROR"}, msg)
+            return {"CANCELLED"}
+        try:
+            stats = finish(context.scene, state["result"], self._info, self._key)
+        except Exception as exc:
+            self.report({"ERROR"}, f"OpenPortals failed making objects: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, _summary(stats))
+        return {"FINISHED"}
+
+
+def _bvh_tracer(v, t):
+    """Blender's own BVH tree: the fallback where no embreex wheel exists."""
+    from mathutils import Vector
+    from mathutils.bvhtree import BVHTree
+
+    class _T:
+        name = "mathutils BVHTree"
+
+        def __init__(self):
+            self.tree = BVHTree.FromPolygons([tuple(p) for p in v], [tuple(f) for f in t])
+
+        def first_hit(self, origins, directions):
+            out = np.full(len(origins), np.inf)
+            for i, (o, d) in enumerate(zip(origins, directions)):
+                hit = self.tree.ray_cast(Vector(o), Vector(d))
+                if hit[0] is not None:
+                    out[i] = hit[3]
+            return out
+
+    return _T()
+
+
+def ray_origin(context, props):
+    if props.ray_origin == "CURSOR":
+        return np.array(context.scene.cursor.location, np.float64)
+    ob = context.active_object
+    if ob is None:
+        raise run.OpenPortalsError("Origin is Active Object but no object is active")
+    return np.array(ob.matrix_world.translation, np.float64)
+
+
+def get_extraction(context, scene):
+    """The scene's current extraction: the cached one if the geometry and settings did not
+    change, else a fresh one computed without touching the scene."""
+    settings, v, t, bounds, info = prepare(context, scene)
+    key = scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds))))
+    cached = _CACHE.get(scene.name)
+    if cached is not None and cached[0] == key:
+        return cached[1], v, t
+    ex = run.extract(v, t, settings, bounds)
+    _CACHE[scene.name] = (key, ex)
+    return ex, v, t
+
+
+def launch_ray_bundle(context, scene=None):
+    """Trace the ray bundle of the scene's settings and make the rays object; returns stats."""
+    scene = scene or context.scene
+    props = scene.openportals
+    ex, v, t = get_extraction(context, scene)
+    origin = ray_origin(context, props)
+    o, d = rays.sample(ex, origin, int(props.ray_count), props.ray_strategy.lower(), int(props.ray_seed))
+    v2, t2 = run.clean_triangles(v, t)
+    tracer = rays.make_tracer(v2, t2, fallback=_bvh_tracer)
+    hit = tracer.first_hit(o, d)
+    outcome, neigh, length = rays.classify(ex, o, d, hit)
+    stats = rays.bundle_stats(outcome, neigh, rays.region_at(ex, origin), props.ray_strategy.lower(), tracer.name)
+    radius = props.ray_radius or ex.grid.voxel_size * 0.08
+    objects.build_rays(scene, o, d, length, outcome, radius)
+    props.ray_stats_json = json.dumps(stats)
+    return stats
+
+
+class OPENPORTALS_OT_ray_bundle(bpy.types.Operator):
+    """Trace a bundle of rays from the origin and colour them by where they go first"""
+
+    bl_idname = "openportals.ray_bundle"
+    bl_label = "Launch Ray Bundle"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        try:
+            s = launch_ray_bundle(context)
+        except run.OpenPortalsError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        except Exception as exc:
+            self.report({"ERROR"}, f"OpenPortals ray bundle failed: {type(exc).__name__}: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"OpenPortals: {s['rays']} rays, {100 * s['fraction_left']:.0f}% leave region "
+                              f"{s['origin_region']}, {s['hit_first']} hit geometry first")
+        return {"FINISHED"}
+
+
+class OPENPORTALS_OT_export(bpy.types.Operator):
+    """Export the portals (PLY, glTF, optionally USD) and the region graph (JSON)"""
+
+    bl_idname = "openportals.export"
+    bl_label = "Export Portals"
+    bl_options = {"REGISTER"}
+
+    directory: StringProperty(subtype="DIR_PATH")
+    usd: BoolProperty(name="USD", default=False)
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        from . import export
+        try:
+            ex, _, _ = get_extraction(context, context.scene)
+            paths = export.export_all(context.scene, ex, bpy.path.abspath(self.directory),
+                                      formats=("ply", "json", "gltf") + (("usd",) if self.usd else ()))
+        except run.OpenPortalsError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        except Exception as exc:
+            self.report({"ERROR"}, f"OpenPortals export failed: {type(exc).__name__}: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, "OpenPortals: wrote " + ", ".join(paths.values()))
+        return {"FINISHED"}
+
+
+classes = (OPENPORTALS_OT_extract, OPENPORTALS_OT_ray_bundle, OPENPORTALS_OT_export)
+
+
+def register():
+    for c in classes:
+        bpy.utils.register_class(c)
+
+
+def unregister():
+    for c in reversed(classes):
+        bpy.utils.unregister_class(c)
+    _CACHE.clear()

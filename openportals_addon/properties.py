@@ -1,0 +1,97 @@
+"""The scene's OpenPortals settings (one PropertyGroup that flows down the whole run)."""
+
+from __future__ import annotations
+
+import json
+
+import bpy
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+from . import run
+
+
+def _is_mesh_like(_self, obj):
+    return obj.type in {"MESH", "CURVE", "SURFACE", "FONT", "META", "EMPTY"}
+
+
+class OpenPortalsSettings(bpy.types.PropertyGroup):
+    size_mode: EnumProperty(
+        name="Grid Size", default="RESOLUTION",
+        items=[("RESOLUTION", "Resolution", "Number of voxels along the longest side of the bounds"),
+               ("VOXEL_SIZE", "Voxel Size", "Side of one voxel in scene units")])
+    resolution: IntProperty(name="Resolution", default=64, min=2, soft_max=512, max=4096,
+                            description="Voxels along the longest side of the bounds")
+    voxel_size: FloatProperty(name="Voxel Size", default=0.1, min=1e-6, soft_min=0.001,
+                              subtype="DISTANCE", unit="LENGTH", description="Side of one voxel")
+    memory_budget_mb: FloatProperty(name="Memory Budget (MB)", default=2048.0, min=1.0,
+                                    description="Refuse grids whose estimated peak memory exceeds this")
+    border: EnumProperty(
+        name="Border", default="EMPTY",
+        items=[("EMPTY", "Empty", "Outside the grid is empty space (the paper's convention)"),
+               ("SOLID", "Solid", "Outside the grid is scene: closes open scenes")])
+    labeling: EnumProperty(
+        name="Labeling", default="FOREST",
+        items=[("FOREST", "Opening Forest", "Regions grown from the opening forest (Definition 9)"),
+               ("OPENING", "Opening", "Regions of constant opening (Definition 6)")])
+    source: EnumProperty(
+        name="Objects", default="VISIBLE",
+        items=[("VISIBLE", "Visible Meshes", "Every visible mesh of the view layer, instances expanded"),
+               ("COLLECTION", "Collection", "Only the objects of a chosen collection")])
+    collection: PointerProperty(name="Collection", type=bpy.types.Collection)
+    bounds_object: PointerProperty(name="Bounds", type=bpy.types.Object, poll=_is_mesh_like,
+                                   description="Optional object whose bounding box is the grid")
+    # Diagnostics
+    ray_origin: EnumProperty(
+        name="Origin", default="CURSOR",
+        items=[("CURSOR", "3D Cursor", "Rays start at the 3D cursor"),
+               ("OBJECT", "Active Object", "Rays start at the active (selected) object")])
+    ray_strategy: EnumProperty(
+        name="Strategy", default="LOCAL",
+        items=[("LOCAL", "Local", "Uniform directions on the sphere around the origin"),
+               ("PORTAL", "Portals", "Through the portals of the origin's region, area-weighted")])
+    ray_count: IntProperty(name="Rays", default=128, min=1, max=100000)
+    ray_seed: IntProperty(name="Seed", default=0, min=0)
+    ray_radius: FloatProperty(name="Ray Radius", default=0.0, min=0.0, subtype="DISTANCE",
+                              description="Thickness of the drawn rays (0: a fraction of the voxel size)")
+    # Results of the last runs (JSON), shown on the panel
+    stats_json: StringProperty(name="Statistics", default="")
+    ray_stats_json: StringProperty(name="Ray Statistics", default="")
+    show_stages: BoolProperty(name="Time per Stage", default=False)
+
+    def to_settings(self) -> run.Settings:
+        """The plain :class:`run.Settings` for the core (what the command line also builds)."""
+        return run.Settings(
+            resolution=int(self.resolution),
+            voxel_size=float(self.voxel_size) if self.size_mode == "VOXEL_SIZE" else 0.0,
+            memory_budget_mb=float(self.memory_budget_mb),
+            border=self.border.lower(), labeling=self.labeling.lower())
+
+    @property
+    def stats(self):
+        return json.loads(self.stats_json) if self.stats_json else {}
+
+    @property
+    def ray_stats(self):
+        return json.loads(self.ray_stats_json) if self.ray_stats_json else {}
+
+
+classes = (OpenPortalsSettings,)
+
+
+def register():
+    for c in classes:
+        bpy.utils.register_class(c)
+    bpy.types.Scene.openportals = PointerProperty(type=OpenPortalsSettings)
+    # Progress of a running extraction: window-manager state, never saved, never undone.
+    bpy.types.WindowManager.openportals_progress = FloatProperty(
+        name="Progress", default=0.0, min=0.0, max=100.0, subtype="PERCENTAGE")
+    bpy.types.WindowManager.openportals_stage = StringProperty(name="Stage", default="")
+
+
+def unregister():
+    del bpy.types.WindowManager.openportals_stage
+    del bpy.types.WindowManager.openportals_progress
+    del bpy.types.Scene.openportals
+    for c in reversed(classes):
+        bpy.utils.unregister_class(c)

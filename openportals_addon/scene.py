@@ -1,0 +1,120 @@
+"""Gather the scene's triangles through the evaluated depsgraph (modifiers applied, instances
+expanded, world transforms, hidden objects skipped)."""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+from .run import OpenPortalsError
+
+GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+TAG = "openportals"  # custom property on every object the add-on makes: never gathered
+
+
+def _mesh_arrays(obj_eval):
+    me = obj_eval.to_mesh()
+    try:
+        if me is None or not len(me.polygons):
+            return None
+        me.calc_loop_triangles()
+        v = np.empty(len(me.vertices) * 3, np.float64)
+        me.vertices.foreach_get("co", v)
+        t = np.empty(len(me.loop_triangles) * 3, np.int64)
+        me.loop_triangles.foreach_get("vertices", t)
+        return v.reshape(-1, 3), t.reshape(-1, 3)
+    finally:
+        obj_eval.to_mesh_clear()
+
+
+def _depsgraph(context, scene, view_layer):
+    if context is not None and getattr(context, "scene", None) == scene and context.view_layer == view_layer:
+        return context.evaluated_depsgraph_get()
+    dg = view_layer.depsgraph
+    dg.update()
+    return dg
+
+
+def gather(context, scene=None, view_layer=None, settings=None):
+    """Triangles of the objects that count, in world coordinates.
+
+    Returns ``(vertices (n, 3) float64, triangles (m, 3) int64, info dict)``; raises
+    :class:`OpenPortalsError` with a message for the info area when there is nothing to use.
+    """
+    scene = scene or context.scene
+    view_layer = view_layer or (context.view_layer if context and context.scene == scene else scene.view_layers[0])
+    settings = settings or scene.openportals
+    chosen = None
+    if settings.source == "COLLECTION":
+        if settings.collection is None:
+            raise OpenPortalsError("Objects is set to Collection but no collection is chosen")
+        chosen = set(settings.collection.all_objects)
+    candidates = [o for o in (chosen if chosen is not None else scene.objects)
+                  if o.type in GEOMETRY_TYPES and TAG not in o]
+    instancers = [o for o in (chosen if chosen is not None else scene.objects)
+                  if o.instance_type != "NONE" and TAG not in o]
+    if not candidates and not instancers:
+        where = f"collection '{settings.collection.name}'" if chosen is not None else f"scene '{scene.name}'"
+        raise OpenPortalsError(f"No mesh to analyse: the {where} has no mesh object")
+
+    dg = _depsgraph(context, scene, view_layer)
+    vs, ts, names = [], [], set()
+    offset = 0
+    cache = {}
+    for inst in dg.object_instances:
+        ob = inst.object
+        if ob.type not in GEOMETRY_TYPES:
+            continue
+        owner = inst.parent.original if inst.is_instance else ob.original
+        if TAG in owner or TAG in ob.original:
+            continue
+        if not inst.is_instance and not inst.show_self:
+            continue
+        if not owner.visible_get(view_layer=view_layer):
+            continue
+        if chosen is not None and owner not in chosen:
+            continue
+        key = ob.name
+        if key not in cache:
+            cache[key] = _mesh_arrays(ob)
+        arrays = cache[key]
+        if arrays is None:
+            continue
+        v, t = arrays
+        m = np.array(inst.matrix_world, np.float64)
+        vs.append(v @ m[:3, :3].T + m[:3, 3])
+        ts.append(t + offset)
+        offset += len(v)
+        names.add(owner.name)
+    if not vs:
+        n = len(candidates)
+        raise OpenPortalsError(
+            f"Nothing visible to analyse: the {n} mesh object{'s' if n != 1 else ''} "
+            f"{'are' if n != 1 else 'is'} hidden, excluded from view layer '{view_layer.name}', or have no faces")
+    v = np.concatenate(vs)
+    t = np.concatenate(ts)
+    info = {"objects": sorted(names), "vertices": int(len(v)), "triangles": int(len(t))}
+    return v, t, info
+
+
+def bounds_of(settings):
+    """World (lo, hi) of the bounds object's box, or None."""
+    ob = settings.bounds_object
+    if ob is None:
+        return None
+    m = np.array(ob.matrix_world, np.float64)
+    c = np.array([tuple(p) for p in ob.bound_box], np.float64)
+    if ob.type == "EMPTY":
+        s = ob.empty_display_size
+        c = np.array([[x, y, z] for x in (-s, s) for y in (-s, s) for z in (-s, s)], np.float64)
+    w = c @ m[:3, :3].T + m[:3, 3]
+    return w.min(0), w.max(0)
+
+
+def fingerprint(vertices, triangles, settings_tuple):
+    h = hashlib.sha1()
+    h.update(np.ascontiguousarray(vertices, np.float64).tobytes())
+    h.update(np.ascontiguousarray(triangles, np.int64).tobytes())
+    h.update(repr(settings_tuple).encode())
+    return h.hexdigest()
