@@ -31,5 +31,9 @@ bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py
 
+## extension: one extension zip per platform (with its wheels) in dist/
+extension: $(VENV)/.installed
+	$(PY) tools/build_extension.py --out dist
+
 clean:
 	rm -rf $(VENV) $(VENV2) out dist .pytest_cache
