@@ -87,7 +87,8 @@ def _attribute_material(name, attribute, made, alpha=1.0, emission=0.0):
         return mat
     mat = made.add(bpy.data.materials.new(name))
     mat[TAG] = "material"
-    mat.use_nodes = True
+    if mat.node_tree is None:  # Blender < 5 makes materials without nodes
+        mat.use_nodes = True
     nt = mat.node_tree
     bsdf = next(n for n in nt.nodes if n.type == "BSDF_PRINCIPLED")
     attr = nt.nodes.new("ShaderNodeAttribute")

@@ -185,9 +185,6 @@ def voxelize(vertices, triangles, settings: Settings, bounds=None) -> Grid:
         except (ValueError, MemoryError) as exc:
             raise OpenPortalsError(f"Voxelization failed: {exc}") from exc
         return Grid(np.asarray(g.solid, bool), np.asarray(g.origin, np.float64), float(g.voxel_size))
-    if bounds is not None:
-        inside = ((v >= lo) & (v <= hi)).all(1)
-        t = t[inside[t].any(1)]
     return Grid(_surface_voxels(v, t, origin, vs, shape), origin, vs)
 
 

@@ -1,0 +1,259 @@
+"""The extension inside Blender (the bpy module from PyPI, the built zip installed): the
+operators with their defaults, objects, attributes, materials, statistics, reruns, failures."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from conftest import SHARED_SCENES, snapshot
+
+
+def _coll(bpy):
+    return bpy.data.collections.get("OpenPortals")
+
+
+def test_extract_defaults_make_portals_and_overlay(ajar):
+    bpy = ajar
+    n_objects = len(bpy.context.scene.objects)
+    assert bpy.ops.openportals.extract() == {"FINISHED"}
+    root = _coll(bpy)
+    assert root is not None and root.name in bpy.context.scene.collection.children
+    st = bpy.context.scene.openportals.stats
+    assert st["regions"] >= 2 and st["portals"] >= 1
+    assert set(st["seconds"]) >= {"voxelize", "distance", "opening", "labels", "portals", "total"}
+    assert st["memory_mb"] > 0 and len(st["shape"]) == 3
+    assert st["objects"] == n_objects  # every box of the sample, nothing of ours
+
+    overlay = bpy.data.objects["OpenPortals Regions"]
+    me = overlay.data
+    assert me.attributes["region"].domain == "FACE" and me.attributes["region_color"].domain == "FACE"
+    assert me.attributes["region_color"].data_type == "FLOAT_COLOR"
+    regions = np.empty(len(me.polygons), np.int32)
+    me.attributes["region"].data.foreach_get("value", regions)
+    assert regions.min() >= 1 and regions.max() <= st["regions"]
+    assert len(np.unique(regions)) == st["regions"]
+    mat = me.materials[0]
+    attr = [n for n in mat.node_tree.nodes if n.type == "ATTRIBUTE"]
+    assert attr and attr[0].attribute_name == "region_color"
+    assert attr[0].outputs["Color"].links  # wired into the BSDF: EEVEE and Cycles show it
+
+    portals = bpy.data.collections["OpenPortals Portals"].objects
+    assert len(portals) == st["portals"]
+    total_faces = 0
+    for ob in portals:
+        a, b = ob["regions"]
+        assert ob.name == f"Portal {a}-{b}" and a < b
+        assert ob["area"] > 0
+        m = ob.data
+        for name in ("portal_id", "region_a", "region_b", "area"):
+            assert m.attributes[name].domain == "FACE"
+        ra = np.empty(len(m.polygons), np.int32)
+        m.attributes["region_a"].data.foreach_get("value", ra)
+        assert (ra == a).all()
+        area = sum(p.area for p in m.polygons)
+        assert area == pytest.approx(ob["area"], rel=1e-4)
+        assert len(m.polygons) <= ob["face_count"]
+        total_faces += ob["face_count"]
+    assert st["portal_polygons"] < total_faces  # faces were merged
+
+
+def test_rerun_replaces_never_duplicates(ajar):
+    bpy = ajar
+    bpy.ops.openportals.extract()
+    first = snapshot(bpy)
+    bpy.ops.openportals.extract()
+    second = snapshot(bpy)
+    assert {k: v for k, v in first.items() if k != "stats"} == {k: v for k, v in second.items() if k != "stats"}
+    assert not any(n.endswith(".001") for n in second["objects"] + second["meshes"])
+    bpy.context.scene.openportals.resolution = 24  # a different run still replaces
+    bpy.ops.openportals.extract()
+    assert sum(c.name.startswith("OpenPortals") for c in bpy.data.collections) == 2
+
+
+def _fails(bpy, match):
+    before = snapshot(bpy)
+    with pytest.raises(RuntimeError, match=match):
+        bpy.ops.openportals.extract()
+    assert snapshot(bpy) == before
+
+
+def test_no_meshes(bpy_empty):
+    _fails(bpy_empty, "no mesh object")
+
+
+def test_nothing_visible(ajar):
+    for ob in ajar.context.scene.objects:
+        ob.hide_set(True)
+    _fails(ajar, "Nothing visible")
+
+
+def test_over_budget_keeps_previous_run(ajar):
+    bpy = ajar
+    bpy.ops.openportals.extract()
+    p = bpy.context.scene.openportals
+    p.resolution, p.memory_budget_mb = 1500, 100
+    _fails(bpy, "memory budget")
+
+
+def test_no_empty_space(bpy_empty, addon):
+    bpy = bpy_empty
+    smp = addon.openportals_addon.samples
+    for i in range(21):  # planes 0.05 apart: every voxel of a 0.25 grid is touched
+        me = bpy.data.meshes.new(f"plane{i}")
+        z = i * 0.05
+        me.from_pydata([(-1, -1, z), (2, -1, z), (2, 2, z), (-1, 2, z)], [], [(0, 1, 2, 3)])
+        bpy.context.scene.collection.objects.link(bpy.data.objects.new(f"plane{i}", me))
+    b = smp.add_box(bpy.context.scene, "Bounds", np.array([0.0, 0, 0.3]), np.array([1.0, 1, 0.7]))
+    b.hide_set(True)
+    p = bpy.context.scene.openportals
+    p.bounds_object, p.resolution = b, 4
+    _fails(bpy, "no empty space")
+
+
+def test_degenerate_meshes(bpy_empty):
+    bpy = bpy_empty
+    me = bpy.data.meshes.new("flat")
+    me.from_pydata([(0, 0, 0), (1, 1, 1), (2, 2, 2)], [], [(0, 1, 2)])
+    bpy.context.scene.collection.objects.link(bpy.data.objects.new("flat", me))
+    _fails(bpy, "degenerate")
+
+
+def test_depsgraph_modifiers_instances_hidden(ajar, addon):
+    bpy = ajar
+    scene = bpy.context.scene
+    smp = addon.openportals_addon.samples
+    bpy.ops.openportals.extract()
+    base = scene.openportals.stats["triangles"]
+    # a hidden object does not count
+    hidden = smp.add_box(scene, "Hidden", np.array([1.0, 1, 1]), np.array([1.5, 1.5, 1.5]))
+    hidden.hide_set(True)
+    bpy.ops.openportals.extract()
+    assert scene.openportals.stats["triangles"] == base
+    # modifiers are applied: an array of 3 adds 3 boxes
+    hidden.hide_set(False)
+    mod = hidden.modifiers.new("arr", "ARRAY")
+    mod.count = 3
+    bpy.ops.openportals.extract()
+    assert scene.openportals.stats["triangles"] == base + 3 * 12
+    # collection instances are expanded (the instanced collection itself is not in the scene)
+    src = bpy.data.collections.new("Props")
+    smp.add_box(scene, "Crate", np.zeros(3), np.full(3, 0.3), collection=src)
+    for i in range(2):
+        inst = bpy.data.objects.new(f"Inst{i}", None)
+        inst.instance_type, inst.instance_collection = "COLLECTION", src
+        inst.location = (7 + i, 1, 0)
+        scene.collection.objects.link(inst)
+    bpy.ops.openportals.extract()
+    assert scene.openportals.stats["triangles"] == base + 3 * 12 + 2 * 12
+    # a chosen collection only
+    p = scene.openportals
+    p.source, p.collection = "COLLECTION", src
+    with pytest.raises(RuntimeError, match="Nothing visible"):
+        bpy.ops.openportals.extract()  # the crate's collection is not in the view layer
+
+
+def test_opening_labeling_and_voxel_size(ajar):
+    bpy = ajar
+    p = bpy.context.scene.openportals
+    p.labeling, p.size_mode, p.voxel_size, p.border = "OPENING", "VOXEL_SIZE", 0.3, "SOLID"
+    bpy.ops.openportals.extract()
+    st = p.stats
+    assert st["labeling"] == "opening" and st["voxel_size"] == pytest.approx(0.3)
+    assert st["regions"] >= 2
+
+
+def test_ray_bundle(ajar):
+    bpy = ajar
+    scene = bpy.context.scene
+    scene.cursor.location = (2.0, 2.0, 0.4)  # under the table
+    p = scene.openportals
+    p.ray_count = 200
+    assert bpy.ops.openportals.ray_bundle() == {"FINISHED"}  # works without an extraction first
+    local = p.ray_stats
+    ob = bpy.data.objects["OpenPortals Rays"]
+    assert ob.type == "CURVES" and len(ob.data.curves) == 200
+    assert ob.data.attributes["outcome"].domain == "CURVE"
+    assert ob.data.materials[0].node_tree.nodes.get("Attribute") is not None
+    assert local["hit_first"] + local["entered_neighbour"] + local["escaped_grid"] == 200
+    assert sum(local["neighbours"].values()) == local["entered_neighbour"]
+    p.ray_strategy = "PORTAL"
+    bpy.ops.openportals.ray_bundle()
+    portal = p.ray_stats
+    assert len(bpy.data.hair_curves) == 1  # the bundle is replaced
+    assert portal["origin_region"] == local["origin_region"] > 0
+    assert portal["fraction_left"] > local["fraction_left"]
+    assert portal["fraction_left"] >= 0.8
+    scene.cursor.location = (-5.0, -5.0, -5.0)
+    with pytest.raises(RuntimeError, match="not in the empty space"):
+        bpy.ops.openportals.ray_bundle()
+
+
+def _gltf_attributes(path):
+    import struct
+    d = json.load(open(path))
+    buf = open(os.path.join(os.path.dirname(path), d["buffers"][0]["uri"]), "rb").read()
+    out = []
+    for mesh in d["meshes"]:
+        for prim in mesh["primitives"]:
+            vals = {}
+            for name in ("_PORTAL_ID", "_REGION_A", "_REGION_B"):
+                acc = d["accessors"][prim["attributes"][name]]
+                bv = d["bufferViews"][acc["bufferView"]]
+                fmt = {5126: "f", 5125: "I", 5123: "H", 5121: "B", 5124: "i"}[acc["componentType"]]
+                start = bv.get("byteOffset", 0) + acc.get("byteOffset", 0)
+                vals[name] = struct.unpack_from(f"<{acc['count']}{fmt}", buf, start)
+            out.append((mesh["name"], vals))
+    return out
+
+
+def test_cli_and_exports_round_trip(ajar, addon, tmp_path):
+    bpy = ajar
+    cli = addon.openportals_addon.cli
+    exchange = addon.openportals_addon.exchange
+    assert cli.main(["--help"]) == 0
+    assert cli.main(["extract"]) == 2  # --out is required
+    out = tmp_path / "out"
+    assert cli.main(["extract", "--resolution", "32", "--out", str(out), "--formats", "ply,json,gltf,usd"]) == 0
+    portals = {o["portal_id"]: tuple(o["regions"]) for o in bpy.data.collections["OpenPortals Portals"].objects}
+    ply = exchange.read_ply(out / "portals.ply")
+    assert {int(i): (int(a), int(b)) for i, a, b in zip(ply["portal_id"], ply["region_a"], ply["region_b"])} == portals
+    g = exchange.read_json(out / "portals.json")
+    assert {p["id"]: tuple(p["regions"]) for p in g["portals"]} == portals
+    assert g["grid"]["shape"] == bpy.context.scene.openportals.stats["shape"]
+    seen = {}
+    for name, vals in _gltf_attributes(str(out / "portals.gltf")):
+        ids = set(vals["_PORTAL_ID"])
+        assert len(ids) == 1
+        pid = int(ids.pop())
+        seen[pid] = (int(vals["_REGION_A"][0]), int(vals["_REGION_B"][0]))
+        assert name.startswith(f"Portal {seen[pid][0]}-{seen[pid][1]}")
+    assert seen == portals
+    assert (out / "portals.usdc").stat().st_size > 0
+    # failure: non-zero exit, scene untouched
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert cli.main(["extract", "--out", str(tmp_path / "x")]) == 1
+
+
+def test_render_overlays(ajar, addon, tmp_path):
+    bpy = ajar
+    cli = addon.openportals_addon.cli
+    ex, _ = cli.extract(str(tmp_path), formats=("json",), resolution=24)
+    before = snapshot(bpy)
+    png = cli.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), samples=1, size=(64, 40))
+    assert os.path.getsize(png) > 0
+    assert snapshot(bpy) == before
+
+
+@pytest.mark.skipif(SHARED_SCENES is None, reason="no shared scenes")
+@pytest.mark.parametrize("name,res", [("cornell_box", 32), ("sponza_crytek_lowpoly", 48)])
+def test_shared_scenes(bpy_empty, name, res):
+    bpy = bpy_empty
+    bpy.ops.wm.obj_import(filepath=os.path.join(SHARED_SCENES, name, name + ".obj"))
+    p = bpy.context.scene.openportals
+    p.resolution = res
+    assert bpy.ops.openportals.extract() == {"FINISHED"}
+    st = p.stats
+    assert st["regions"] >= 2 and st["portals"] >= 1
+    assert max(st["shape"]) == res + 2

@@ -1,0 +1,72 @@
+"""PLY and JSON exports round trip (no bpy)."""
+
+import numpy as np
+import pytest
+
+from openportals_addon import exchange, run
+
+
+def box(lo, hi):
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    v = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    f = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1), (2, 3, 7), (2, 7, 6),
+         (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)]
+    return v, np.array(f)
+
+
+@pytest.fixture(scope="module")
+def extraction():
+    parts = [box((0, 0, 0), (4, 2, 2)), box((1.95, 0, 0), (2.05, 0.8, 2)), box((1.95, 1.2, 0), (2.05, 2, 2))]
+    vs, ts, o = [], [], 0
+    for v, f in parts:
+        vs.append(v)
+        ts.append(f + o)
+        o += len(v)
+    return run.extract(np.concatenate(vs), np.concatenate(ts), run.Settings(resolution=40, border="solid"))
+
+
+def test_ply_round_trip(extraction, tmp_path):
+    p = exchange.write_ply(tmp_path / "p.ply", extraction)
+    d = exchange.read_ply(p)
+    pp = extraction.portal_polygons
+    assert d["faces"].shape == (len(pp), 4)
+    assert np.allclose(d["vertices"][d["faces"]], pp.corners, atol=1e-5)
+    pairs = {i: p.regions for i, p in enumerate(extraction.portals)}
+    for pid, a, b in zip(d["portal_id"], d["region_a"], d["region_b"]):
+        assert pairs[int(pid)] == (a, b)
+    vs2 = extraction.grid.voxel_size ** 2
+    for i, p in enumerate(extraction.portals):
+        assert d["area"][d["portal_id"] == i].sum() == pytest.approx(p.area * vs2, rel=1e-5)
+
+
+def test_json_round_trip(extraction, tmp_path):
+    d = exchange.read_json(exchange.write_json(tmp_path / "g.json", extraction))
+    assert set(d) >= {"regions", "portals", "grid"}
+    g = d["grid"]
+    assert g["shape"] == list(extraction.grid.shape)
+    assert g["voxel_size"] == pytest.approx(extraction.grid.voxel_size)
+    assert np.allclose(g["origin"], extraction.grid.origin)
+    assert [r["label"] for r in d["regions"]] == [r.label for r in extraction.regions]
+    vs = extraction.grid.voxel_size
+    for r, R in zip(d["regions"], extraction.regions):
+        assert r["volume"] == pytest.approx(R.voxel_count * vs ** 3)
+        assert {int(k) for k in r["neighbours"]} == set(R.neighbours)
+    for p, P in zip(d["portals"], extraction.portals):
+        assert tuple(p["regions"]) == P.regions
+        poly = np.array(p["polygons"])
+        assert poly.shape[1:] == (4, 3)
+        e1, e2 = poly[:, 1] - poly[:, 0], poly[:, 3] - poly[:, 0]
+        assert np.linalg.norm(np.cross(e1, e2), axis=1).sum() == pytest.approx(p["area"])
+    with pytest.raises(ValueError):
+        (tmp_path / "x.json").write_text('{"schema": "other"}')
+        exchange.read_json(tmp_path / "x.json")
+
+
+def test_bad_input_is_reported():
+    v, t = box((0, 0, 0), (1, 1, 1))
+    with pytest.raises(run.OpenPortalsError, match="degenerate"):
+        run.extract(np.zeros((3, 3)), np.array([[0, 1, 2]]))
+    with pytest.raises(run.OpenPortalsError, match="no faces"):
+        run.extract(v, np.zeros((0, 3), int))
+    with pytest.raises(run.OpenPortalsError, match="budget"):
+        run.extract(v, t, run.Settings(resolution=400, memory_budget_mb=16))

@@ -1,0 +1,78 @@
+"""Polygons from analysis results (no bpy): merging, portal and overlay rectangles."""
+
+import numpy as np
+import pytest
+
+from openportals_addon import geometry, run
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_merge_covers_every_square_once(seed):
+    rng = np.random.default_rng(seed)
+    m = rng.random((3, 12, 9)) < 0.6
+    key, u, v = np.nonzero(m)
+    k, u0, v0, u1, v1 = geometry.merge_unit_squares(key, u, v)
+    cover = np.zeros(m.shape, int)
+    for a, b, c, d, e in zip(k, u0, v0, u1, v1):
+        cover[a, b:d, c:e] += 1
+    assert np.array_equal(cover, m.astype(int))
+    assert len(k) < m.sum()
+
+
+def test_full_rectangle_is_one_polygon():
+    u, v = np.meshgrid(np.arange(5), np.arange(3), indexing="ij")
+    k, *_ = geometry.merge_unit_squares(np.zeros(u.size), u.ravel(), v.ravel())
+    assert len(k) == 1
+
+
+def _two_rooms():
+    s = np.zeros((11, 7, 7), bool)
+    s[0] = s[-1] = True
+    s[:, 0] = s[:, -1] = True
+    s[:, :, 0] = s[:, :, -1] = True
+    s[5] = True
+    s[5, 3, 3] = False
+    return s
+
+
+def test_portal_and_overlay_areas():
+    import core
+    s = _two_rooms()
+    res = core.analyze(s, border="solid")
+    pp = geometry.portal_polygons(res.portals, np.zeros(3), 0.5)
+    for i, p in enumerate(res.portals):
+        assert pp.area[pp.group == i].sum() == pytest.approx(p.area * 0.25)
+    op = geometry.overlay_polygons(s, res.labels, np.array([1.0, 2, 3]), 0.5)
+    # every S-E face once: count them directly
+    n = 0
+    for a in range(3):
+        lo = np.take(s, range(s.shape[a] - 1), axis=a)
+        hi = np.take(s, range(1, s.shape[a]), axis=a)
+        n += (lo != hi).sum()
+    assert op.area.sum() == pytest.approx(n * 0.25)
+    assert set(op.group) <= set(range(1, res.labels.max() + 1))
+    # normals point into the empty voxel: centre + normal/4 voxel lands on E
+    c = op.corners.mean(1)
+    step = np.zeros_like(c)
+    step[np.arange(len(c)), op.axis] = op.normal * 0.25 * 0.5
+    ijk = np.floor((c + step - np.array([1.0, 2, 3])) / 0.5).astype(int)
+    assert not s[ijk[:, 0], ijk[:, 1], ijk[:, 2]].any()
+    assert np.array_equal(res.labels[ijk[:, 0], ijk[:, 1], ijk[:, 2]], op.group)
+    # winding agrees with the normal
+    n_geo = np.cross(op.corners[:, 1] - op.corners[:, 0], op.corners[:, 2] - op.corners[:, 0])
+    assert np.all(np.sign(n_geo[np.arange(len(c)), op.axis]) == op.normal)
+
+
+def test_region_colors_distinct():
+    c = geometry.region_colors(50)
+    assert c.shape == (51, 4)
+    assert len(np.unique(np.round(c[1:], 3), axis=0)) == 50
+
+
+def test_settings_are_checked():
+    with pytest.raises(run.OpenPortalsError):
+        run.Settings(border="outside")
+    with pytest.raises(run.OpenPortalsError):
+        run.Settings(resolution=1)
+    with pytest.raises(run.OpenPortalsError, match="memory budget"):
+        run.check_budget((1000, 1000, 1000), run.Settings(memory_budget_mb=10))
