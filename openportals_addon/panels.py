@@ -5,7 +5,6 @@ from __future__ import annotations
 import bpy
 
 from . import rays
-from ._core import core
 
 
 class _Base:
@@ -28,6 +27,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
         col.prop(p, "memory_budget_mb")
         col.prop(p, "border")
         col.prop(p, "labeling")
+        col.prop(p, "fill")
         col.prop(p, "source")
         if p.source == "COLLECTION":
             col.prop(p, "collection")
@@ -74,8 +74,7 @@ class OPENPORTALS_PT_diagnostics(_Base, bpy.types.Panel):
         col.prop(p, "ray_seed")
         col.prop(p, "ray_radius")
         self.layout.operator("openportals.ray_bundle", icon="LIGHT_SUN")
-        backend = ("core RayScene" if hasattr(core, "RayScene") else
-                   "Embree" if rays.embree_available() else "Blender BVHTree (no embreex wheel here)")
+        backend = "Embree" if rays.embree_available() else "Blender BVHTree (no embreex wheel here)"
         self.layout.label(text=f"Rays: {backend}")
         s = p.ray_stats
         if s:

@@ -30,6 +30,8 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
         name="Border", default="EMPTY",
         items=[("EMPTY", "Empty", "Outside the grid is empty space (the paper's convention)"),
                ("SOLID", "Solid", "Outside the grid is scene: closes open scenes")])
+    fill: BoolProperty(name="Fill Solids", default=False,
+                       description="Treat meshes as closed solids: their inside is scene too")
     labeling: EnumProperty(
         name="Labeling", default="FOREST",
         items=[("FOREST", "Opening Forest", "Regions grown from the opening forest (Definition 9)"),
@@ -65,7 +67,7 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
             resolution=int(self.resolution),
             voxel_size=float(self.voxel_size) if self.size_mode == "VOXEL_SIZE" else 0.0,
             memory_budget_mb=float(self.memory_budget_mb),
-            border=self.border.lower(), labeling=self.labeling.lower())
+            border=self.border.lower(), labeling=self.labeling.lower(), fill=bool(self.fill))
 
     @property
     def stats(self):

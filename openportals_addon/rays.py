@@ -79,81 +79,31 @@ def sample(extraction, origin, n, strategy="local", seed=0):
     return sample_portal(extraction, origin, n, rng)
 
 
-class _NumpyTracer:
-    """Brute-force Möller-Trumbore, chunked; only for small scenes when nothing else exists."""
-
-    name = "numpy"
-
-    def __init__(self, v, t):
-        self.a = v[t[:, 0]]
-        self.e1 = v[t[:, 1]] - self.a
-        self.e2 = v[t[:, 2]] - self.a
-
-    def first_hit(self, origins, directions):
-        n = len(origins)
-        best = np.full(n, np.inf)
-        step = max(1, 2_000_000 // max(1, len(self.a)))
-        for s in range(0, n, step):
-            o, d = origins[s:s + step, None], directions[s:s + step, None]
-            p = np.cross(d, self.e2)
-            det = (self.e1 * p).sum(-1)
-            inv = 1.0 / np.where(np.abs(det) < 1e-12, np.nan, det)
-            tv = o - self.a
-            u = (tv * p).sum(-1) * inv
-            q = np.cross(tv, self.e1)
-            w = (d * q).sum(-1) * inv
-            t = (self.e2 * q).sum(-1) * inv
-            ok = (u >= 0) & (w >= 0) & (u + w <= 1) & (t > 1e-9)
-            best[s:s + step] = np.where(ok, t, np.inf).min(1)
-        return best
-
-
 class _CoreTracer:
-    def __init__(self, v, t):
-        self.scene = core.RayScene(v, t, backend="auto")
-        self.name = "core " + str(getattr(self.scene, "backend", "auto"))
+    def __init__(self, v, t, backend="auto"):
+        self.scene = core.RayScene(v, t, backend=backend)
+        self.name = "core " + self.scene.backend
 
     def first_hit(self, origins, directions):
-        hit = self.scene.first_hit(origins, directions)
-        d = np.asarray(hit.distance if hasattr(hit, "distance") else hit[0], np.float64)
+        d = np.asarray(self.scene.first_hit(origins, directions).distance, np.float64)
         return np.where(np.isfinite(d) & (d >= 0), d, np.inf)
 
 
-class _EmbreeTracer:
-    name = "embree"
-
-    def __init__(self, v, t):
-        from embreex import rtcore_scene
-        from embreex.mesh_construction import TriangleMesh
-        self.scene = rtcore_scene.EmbreeScene()
-        TriangleMesh(self.scene, v.astype(np.float32)[t])
-
-    def first_hit(self, origins, directions):
-        res = self.scene.run(origins.astype(np.float32), directions.astype(np.float32), output=1)
-        d = np.asarray(res["tfar"], np.float64)
-        return np.where(np.asarray(res["geomID"]) >= 0, d, np.inf)
-
-
 def embree_available():
-    try:
-        import embreex  # noqa: F401
-        return True
-    except ImportError:
-        return False
+    from ._core import core as c
+    return bool(c.raytrace.embree_available())
 
 
 def make_tracer(vertices, triangles, fallback=None):
-    """The fastest available first-hit tracer: the core's RayScene, embreex, then ``fallback``
-    (the add-on passes Blender's BVHTree), then brute-force NumPy."""
+    """The fastest first-hit tracer here: the core's RayScene on Embree; without embreex,
+    ``fallback`` (the add-on passes Blender's BVHTree), else the core's NumPy engine."""
     v = np.asarray(vertices, np.float64)
     t = np.asarray(triangles, np.int64)
-    if hasattr(core, "RayScene"):
-        return _CoreTracer(v, t)
     if embree_available():
-        return _EmbreeTracer(v, t)
+        return _CoreTracer(v, t, "embree")
     if fallback is not None:
         return fallback(v, t)
-    return _NumpyTracer(v, t)
+    return _CoreTracer(v, t, "numpy")
 
 
 def classify(extraction, origins, directions, hit_distance):

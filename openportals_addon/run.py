@@ -40,7 +40,8 @@ class Settings:
     memory_budget_mb : refuse grids whose estimated peak memory exceeds this.
     border : "empty" or "solid", what lies outside the grid (see :func:`core.analyze`).
     labeling : "forest" (Lf, Definition 9, the paper's method) or "opening" (LΩ, Definition 6).
-    padding : empty voxels added around the bounds on every side.
+    padding : empty voxels added around the meshes' box (not around an explicit bounds object).
+    fill : treat meshes as closed solids and make their inside scene (``core.voxelize(fill=True)``).
     """
 
     resolution: int = 64
@@ -49,6 +50,7 @@ class Settings:
     border: str = "empty"
     labeling: str = "forest"
     padding: int = 1
+    fill: bool = False
 
     def __post_init__(self):
         if self.voxel_size < 0 or not math.isfinite(self.voxel_size):
@@ -144,29 +146,9 @@ def check_budget(shape, settings: Settings):
     return need
 
 
-def _surface_voxels(v, t, origin, vs, shape):
-    """Scene voxels touched by triangles, by dense barycentric sampling (NumPy fallback used
-    only when the core has no ``voxelize``)."""
-    solid = np.zeros(shape, bool)
-    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
-    edge = np.max([np.linalg.norm(b - a, axis=1), np.linalg.norm(c - b, axis=1),
-                   np.linalg.norm(a - c, axis=1)], axis=0)
-    steps = np.maximum(np.ceil(edge / (0.5 * vs)).astype(np.int64), 1)
-    for n in np.unique(steps):
-        sel = steps == n
-        i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
-        keep = i + j <= n
-        wa, wb = (i[keep] / n)[None, :, None], (j[keep] / n)[None, :, None]
-        for s in np.array_split(np.flatnonzero(sel), max(1, int(sel.sum() * keep.sum() // 2_000_000))):
-            p = a[s][:, None] * (1 - wa - wb) + b[s][:, None] * wa + c[s][:, None] * wb
-            ijk = np.floor((p.reshape(-1, 3) - origin) / vs).astype(np.int64)
-            ijk = ijk[((ijk >= 0) & (ijk < np.array(shape))).all(1)]
-            solid[ijk[:, 0], ijk[:, 1], ijk[:, 2]] = True
-    return solid
-
-
 def voxelize(vertices, triangles, settings: Settings, bounds=None) -> Grid:
-    """Voxelize cleaned triangles within ``bounds`` ((lo, hi) world, default: their box)."""
+    """Voxelize cleaned triangles with :func:`core.voxelize` within ``bounds`` ((lo, hi) world;
+    default: their box plus ``padding``), refusing grids over the memory budget first."""
     v, t = vertices, triangles
     if bounds is None:
         used = v[np.unique(t)]
@@ -175,17 +157,16 @@ def voxelize(vertices, triangles, settings: Settings, bounds=None) -> Grid:
         lo, hi = (np.asarray(x, np.float64) for x in bounds)
         if np.any(hi <= lo):
             raise OpenPortalsError("The bounds object has no volume")
-    vs, origin, shape = grid_plan(lo, hi, settings)
-    check_budget(shape, settings)
-    max_voxels = int(settings.memory_budget_mb * 2**20 / BYTES_PER_VOXEL)
-    if hasattr(core, "voxelize"):
-        try:
-            g = core.voxelize(v, t, voxel_size=vs, bounds=(lo, hi), padding=settings.padding,
-                              max_voxels=max_voxels)
-        except (ValueError, MemoryError) as exc:
-            raise OpenPortalsError(f"Voxelization failed: {exc}") from exc
-        return Grid(np.asarray(g.solid, bool), np.asarray(g.origin, np.float64), float(g.voxel_size))
-    return Grid(_surface_voxels(v, t, origin, vs, shape), origin, vs)
+    _, _, shape = grid_plan(lo, hi, settings)
+    check_budget(shape, settings)  # before anything large is allocated
+    size = {"voxel_size": settings.voxel_size} if settings.voxel_size > 0 else {"resolution": int(settings.resolution)}
+    try:
+        g = core.voxelize(v, t, bounds=None if bounds is None else np.stack([lo, hi]), padding=settings.padding,
+                          max_voxels=int(settings.memory_budget_mb * 2**20 / BYTES_PER_VOXEL), fill=settings.fill,
+                          **size)
+    except (ValueError, MemoryError) as exc:
+        raise OpenPortalsError(f"Voxelization failed: {exc}") from exc
+    return Grid(np.asarray(g.solid, bool), np.asarray(g.origin, np.float64), float(g.voxel_size))
 
 
 def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=None):
@@ -235,7 +216,7 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
         "memory_mb": round(grid.solid.size * BYTES_PER_VOXEL / 2**20, 1),
         "seconds": {k: round(x, 4) for k, x in seconds.items()},
         "triangles": int(len(tri)),
-        "voxelizer": "core" if hasattr(core, "voxelize") else "add-on fallback (NumPy)",
+        "fill": settings.fill,
         "labeling": settings.labeling,
         "border": settings.border,
     }
