@@ -65,14 +65,15 @@ def sample(extraction, origin, n, strategy="local", seed=0):
     """Origins and unit directions of ``n`` rays from ``origin`` (world)."""
     if strategy not in ("local", "portal"):
         raise OpenPortalsError(f"Unknown strategy {strategy!r}")
-    if hasattr(core, "sample_rays"):
+    if hasattr(core, "sample_rays") and extraction.settings.labeling == "forest":
+        if strategy == "portal" and region_at(extraction, origin) == 0:
+            sample_portal(extraction, origin, 0, np.random.default_rng())  # raises the clear message
         try:
-            out = core.sample_rays(extraction.analysis, extraction.grid, np.asarray(origin, float), n,
+            out = core.sample_rays(extraction.analysis, extraction.grid, np.asarray(origin, float), int(n),
                                    strategy=strategy, seed=seed)
-            o, d = (out.origins, out.directions) if hasattr(out, "directions") else out[:2]
-            return np.asarray(o, float).reshape(-1, 3), np.asarray(d, float).reshape(-1, 3)
-        except (TypeError, AttributeError):
-            pass  # a different contract: use the add-on's own sampling
+        except ValueError as exc:
+            raise OpenPortalsError(f"Cannot sample rays here: {exc}") from exc
+        return np.asarray(out.origins, float).reshape(-1, 3), np.asarray(out.directions, float).reshape(-1, 3)
     rng = np.random.default_rng(seed)
     if strategy == "local":
         return sample_local(origin, n, rng)
