@@ -3,7 +3,8 @@
 Strategies (paper, Section 4): ``local`` samples directions uniformly on the sphere around the
 origin; ``portal`` picks a portal of the origin's region with probability proportional to its
 area, a uniform point on it, and aims at that point. When the core provides
-``core.sample_rays`` it is used instead.
+``core.sample_rays`` (branch ``sampling``) it is used instead for the forest labeling; the
+add-on's own sampling covers the opening labeling and older cores.
 """
 
 from __future__ import annotations
