@@ -1,6 +1,7 @@
 """The extension inside Blender (the bpy module from PyPI, the built zip installed): the
 operators with their defaults, objects, attributes, materials, statistics, reruns, failures."""
 
+import glob
 import json
 import os
 
@@ -257,3 +258,48 @@ def test_shared_scenes(bpy_empty, name, res):
     st = p.stats
     assert st["regions"] >= 2 and st["portals"] >= 1
     assert max(st["shape"]) == res + 2
+
+
+def test_invoke_in_background_runs_synchronously(ajar):
+    bpy = ajar
+    assert bpy.ops.openportals.extract("INVOKE_DEFAULT") == {"FINISHED"}
+    assert bpy.data.collections.get("OpenPortals") is not None
+
+
+def test_bvhtree_fallback_matches_embree(ajar, addon):
+    """Where no embreex wheel exists, Blender's BVHTree traces the same first hits."""
+    import importlib
+    ops = importlib.import_module(addon.__name__ + ".openportals_addon.operators")
+    rays = importlib.import_module(addon.__name__ + ".openportals_addon.rays")
+    scene_mod = importlib.import_module(addon.__name__ + ".openportals_addon.scene")
+    bpy = ajar
+    v, t, _ = scene_mod.gather(bpy.context, bpy.context.scene)
+    rng = np.random.default_rng(1)
+    o = np.repeat([[2.0, 2.0, 1.2]], 300, 0)
+    d = rng.normal(size=(300, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    bvh = ops._bvh_tracer(v, t).first_hit(o, d)
+    ref = rays.make_tracer(v, t).first_hit(o, d)
+    assert rays.make_tracer(v, t).name == "core embree"
+    assert np.allclose(bvh, ref, atol=1e-4)
+
+
+def test_cli_handler_is_the_registered_command(addon):
+    import importlib
+    cli = importlib.import_module(addon.__name__ + ".openportals_addon.cli")
+    assert cli.cli_handler(["extract", "--help"]) == 0
+    assert cli.cli_handler(["nonsense"]) == 2
+
+
+SAMPLE_BLENDS = sorted(glob.glob(os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))), "sample_blends", "*.blend")))
+
+
+@pytest.mark.skipif(not SAMPLE_BLENDS, reason="no sample_blends/ yet")
+@pytest.mark.parametrize("path", SAMPLE_BLENDS, ids=os.path.basename)
+def test_sample_blends(addon, path):
+    import bpy
+    bpy.ops.wm.open_mainfile(filepath=path)
+    bpy.context.scene.openportals.resolution = 32
+    assert bpy.ops.openportals.extract() == {"FINISHED"}
+    assert bpy.context.scene.openportals.stats["portals"] >= 1
