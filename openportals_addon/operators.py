@@ -29,7 +29,14 @@ def prepare(context, scene=None):
     settings = props.to_settings()
     v, t, info = scene_mod.gather(context, scene, settings=props)
     bounds = scene_mod.bounds_of(props)
+    info["seeds"] = scene_mod.seeds_of(scene, props, scene.view_layers[0] if context is None else context.view_layer)
     return settings, v, t, bounds, info
+
+
+def _key(settings, v, t, bounds, info):
+    seeds = info.get("seeds")
+    return scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds)),
+                                        None if seeds is None else seeds.tolist()))
 
 
 def finish(scene, extraction, info, key):
@@ -50,8 +57,8 @@ def extract_scene(context, scene=None, progress=None):
     :class:`run.Extraction`. Raises :class:`run.OpenPortalsError` on bad input."""
     scene = scene or context.scene
     settings, v, t, bounds, info = prepare(context, scene)
-    ex = run.extract(v, t, settings, bounds, progress=progress)
-    finish(scene, ex, info, scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds)))))
+    ex = run.extract(v, t, settings, bounds, progress=progress, seeds=info["seeds"])
+    finish(scene, ex, info, _key(settings, v, t, bounds, info))
     return ex
 
 
@@ -98,13 +105,13 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         self._info = info
-        self._key = scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds))))
+        self._key = _key(settings, v, t, bounds, info)
         state = self._state = {"stage": "start", "frac": 0.0, "cancel": False, "result": None, "error": None}
 
         def work():
             try:
                 state["result"] = run.extract(
-                    v, t, settings, bounds, cancelled=lambda: state["cancel"],
+                    v, t, settings, bounds, cancelled=lambda: state["cancel"], seeds=info["seeds"],
                     progress=lambda s, f: state.update(stage=s, frac=f))
             except run.Cancelled:
                 pass
@@ -199,11 +206,11 @@ def get_extraction(context, scene):
     """The scene's current extraction: the cached one if the geometry and settings did not
     change, else a fresh one computed without touching the scene."""
     settings, v, t, bounds, info = prepare(context, scene)
-    key = scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds))))
+    key = _key(settings, v, t, bounds, info)
     cached = _CACHE.get(scene.name)
     if cached is not None and cached[0] == key:
         return cached[1], v, t
-    ex = run.extract(v, t, settings, bounds)
+    ex = run.extract(v, t, settings, bounds, seeds=info["seeds"])
     _CACHE[scene.name] = (key, ex)
     return ex, v, t
 

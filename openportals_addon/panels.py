@@ -28,6 +28,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
         col.prop(p, "border")
         col.prop(p, "labeling")
         col.prop(p, "fill")
+        col.prop(p, "reachable")
         col.prop(p, "source")
         if p.source == "COLLECTION":
             col.prop(p, "collection")

@@ -32,6 +32,12 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                ("SOLID", "Solid", "Outside the grid is scene: closes open scenes")])
     fill: BoolProperty(name="Fill Solids", default=False,
                        description="Treat meshes as closed solids: their inside is scene too")
+    reachable: EnumProperty(
+        name="Empty Space", default="ALL",
+        items=[("ALL", "All", "Every empty voxel (the paper)"),
+               ("CURSOR", "Reachable from Cursor", "Only empty space 6-connected to the 3D cursor"),
+               ("CAMERA_LIGHTS", "Reachable from Camera/Lights",
+                "Only empty space 6-connected to the scene camera or a visible light")])
     labeling: EnumProperty(
         name="Labeling", default="FOREST",
         items=[("FOREST", "Opening Forest", "Regions grown from the opening forest (Definition 9)"),

@@ -169,15 +169,26 @@ def voxelize(vertices, triangles, settings: Settings, bounds=None) -> Grid:
     return Grid(np.asarray(g.solid, bool), np.asarray(g.origin, np.float64), float(g.voxel_size))
 
 
-def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=None):
+def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=None, seeds=None):
     """The extraction as a generator: yields ``(stage, fraction_done)`` before each stage and
-    returns the :class:`Extraction` (``StopIteration.value``). Stop iterating to cancel."""
+    returns the :class:`Extraction` (``StopIteration.value``). Stop iterating to cancel.
+
+    seeds : optional (k, 3) world points; when given, empty space no seed reaches (sealed
+    cavities, the inside of closed objects, the outside of a closed building) becomes scene
+    (:func:`core.keep_reachable`) before the analysis.
+    """
     t0 = time.perf_counter()
     seconds = {}
     yield "voxelize", 0.0
     t = time.perf_counter()
     v, tri = clean_triangles(vertices, triangles)
     grid = voxelize(v, tri, settings, bounds)
+    if seeds is not None and len(seeds):
+        try:
+            solid = core.keep_reachable(grid.solid, grid.to_voxel(np.asarray(seeds, np.float64).reshape(-1, 3)))
+        except ValueError as exc:
+            raise OpenPortalsError(f"Reachable space: {exc}") from exc
+        grid = Grid(solid, grid.origin, grid.voxel_size)
     seconds["voxelize"] = time.perf_counter() - t
     if not grid.solid.any():
         raise OpenPortalsError("No scene voxel: the geometry lies outside the bounds")
@@ -217,6 +228,7 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
         "seconds": {k: round(x, 4) for k, x in seconds.items()},
         "triangles": int(len(tri)),
         "fill": settings.fill,
+        "reachable_from": 0 if seeds is None else int(len(seeds)),
         "labeling": settings.labeling,
         "border": settings.border,
     }
@@ -224,13 +236,13 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
 
 
 def extract(vertices, triangles, settings: Settings = Settings(), bounds=None, progress=None,
-            cancelled=None) -> Extraction:
+            cancelled=None, seeds=None) -> Extraction:
     """Run :func:`extract_stages` to the end.
 
     progress : optional callable ``(stage, fraction)``; cancelled : optional callable returning
     True to stop (checked between stages; raises :class:`Cancelled`).
     """
-    gen = extract_stages(vertices, triangles, settings, bounds)
+    gen = extract_stages(vertices, triangles, settings, bounds, seeds)
     try:
         while True:
             stage, frac = next(gen)

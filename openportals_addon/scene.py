@@ -118,3 +118,19 @@ def fingerprint(vertices, triangles, settings_tuple):
     h.update(np.ascontiguousarray(triangles, np.int64).tobytes())
     h.update(repr(settings_tuple).encode())
     return h.hexdigest()
+
+
+def seeds_of(scene, settings, view_layer=None):
+    """World points the empty space must be reachable from (None: all of it)."""
+    if settings.reachable == "ALL":
+        return None
+    if settings.reachable == "CURSOR":
+        return np.array([tuple(scene.cursor.location)], np.float64)
+    pts = [tuple(o.matrix_world.translation) for o in scene.objects
+           if o.type == "LIGHT" and o.visible_get(view_layer=view_layer)]
+    if scene.camera is not None:
+        pts.append(tuple(scene.camera.matrix_world.translation))
+    if not pts:
+        raise OpenPortalsError("Empty Space is 'Reachable from Camera/Lights' but the scene has no camera "
+                               "and no visible light")
+    return np.array(pts, np.float64)

@@ -303,3 +303,19 @@ def test_sample_blends(addon, path):
     bpy.context.scene.openportals.resolution = 32
     assert bpy.ops.openportals.extract() == {"FINISHED"}
     assert bpy.context.scene.openportals.stats["portals"] >= 1
+
+
+def test_reachable_from_cursor(ajar):
+    bpy = ajar
+    p = bpy.context.scene.openportals
+    p.border = "SOLID"
+    bpy.ops.openportals.extract()
+    everything = p.stats
+    bpy.context.scene.cursor.location = (7.5, 2.0, 1.0)  # the back room: the main room is reached via the door
+    p.reachable = "CURSOR"
+    bpy.ops.openportals.extract()
+    reach = p.stats
+    assert reach["scene_voxels"] > everything["scene_voxels"]  # space the cursor cannot reach (outside the walls) became scene
+    assert reach["regions"] <= everything["regions"]
+    p.reachable = "CAMERA_LIGHTS"
+    _fails(bpy, "no camera")
