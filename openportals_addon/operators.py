@@ -194,12 +194,16 @@ def _bvh_tracer(v, t):
 
 
 def ray_origin(context, props):
+    """World origin and Z axis (the hemisphere's normal) of the ray bundle."""
     if props.ray_origin == "CURSOR":
-        return np.array(context.scene.cursor.location, np.float64)
-    ob = context.active_object
-    if ob is None:
-        raise run.OpenPortalsError("Origin is Active Object but no object is active")
-    return np.array(ob.matrix_world.translation, np.float64)
+        m = context.scene.cursor.matrix
+    else:
+        ob = context.active_object
+        if ob is None:
+            raise run.OpenPortalsError("Origin is Active Object but no object is active")
+        m = ob.matrix_world
+    m = np.array(m, np.float64)
+    return m[:3, 3].copy(), m[:3, 2] / max(np.linalg.norm(m[:3, 2]), 1e-12)
 
 
 def get_extraction(context, scene):
@@ -220,8 +224,8 @@ def launch_ray_bundle(context, scene=None):
     scene = scene or context.scene
     props = scene.openportals
     ex, v, t = get_extraction(context, scene)
-    origin = ray_origin(context, props)
-    o, d = rays.sample(ex, origin, int(props.ray_count), props.ray_strategy.lower(), int(props.ray_seed))
+    origin, normal = ray_origin(context, props)
+    o, d = rays.sample(ex, origin, int(props.ray_count), props.ray_strategy.lower(), int(props.ray_seed), normal)
     v2, t2 = run.clean_triangles(v, t)
     tracer = rays.make_tracer(v2, t2, fallback=_bvh_tracer)
     hit = tracer.first_hit(o, d)

@@ -56,7 +56,9 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                ("OBJECT", "Active Object", "Rays start at the active (selected) object")])
     ray_strategy: EnumProperty(
         name="Strategy", default="LOCAL",
-        items=[("LOCAL", "Local", "Uniform directions on the sphere around the origin"),
+        items=[("LOCAL", "Local Sphere", "Uniform directions on the sphere around the origin"),
+               ("HEMISPHERE", "Local Hemisphere",
+                "Uniform directions on the hemisphere around the origin's Z axis (cursor or object rotation)"),
                ("PORTAL", "Portals", "Through the portals of the origin's region, area-weighted")])
     ray_count: IntProperty(name="Rays", default=128, min=1, max=100000)
     ray_seed: IntProperty(name="Seed", default=0, min=0)

@@ -62,22 +62,33 @@ def sample_portal(extraction, origin, n, rng):
     return o, d
 
 
-def sample(extraction, origin, n, strategy="local", seed=0):
-    """Origins and unit directions of ``n`` rays from ``origin`` (world)."""
-    if strategy not in ("local", "portal"):
+def sample(extraction, origin, n, strategy="local", seed=0, normal=None):
+    """Origins and unit directions of ``n`` rays from ``origin`` (world).
+
+    strategy : "local" (uniform sphere), "hemisphere" (uniform hemisphere around ``normal``),
+    or "portal" (through the origin region's portals, area-weighted).
+    """
+    if strategy not in ("local", "hemisphere", "portal"):
         raise OpenPortalsError(f"Unknown strategy {strategy!r}")
+    if strategy == "hemisphere":
+        normal = np.asarray(normal if normal is not None else (0.0, 0.0, 1.0), np.float64)
+        normal = normal / np.linalg.norm(normal)
     if hasattr(core, "sample_rays") and extraction.settings.labeling == "forest":
         if strategy == "portal" and region_at(extraction, origin) == 0:
             sample_portal(extraction, origin, 0, np.random.default_rng())  # raises the clear message
+        kw = {"normal": normal, "hemisphere": "uniform"} if strategy == "hemisphere" else {}
         try:
             out = core.sample_rays(extraction.analysis, extraction.grid, np.asarray(origin, float), int(n),
-                                   strategy=strategy, seed=seed)
+                                   strategy="portal" if strategy == "portal" else "local", seed=seed, **kw)
         except ValueError as exc:
             raise OpenPortalsError(f"Cannot sample rays here: {exc}") from exc
         return np.asarray(out.origins, float).reshape(-1, 3), np.asarray(out.directions, float).reshape(-1, 3)
     rng = np.random.default_rng(seed)
     if strategy == "local":
         return sample_local(origin, n, rng)
+    if strategy == "hemisphere":
+        o, d = sample_local(origin, n, rng)
+        return o, np.where((d @ normal)[:, None] < 0, -d, d)
     return sample_portal(extraction, origin, n, rng)
 
 

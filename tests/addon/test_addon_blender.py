@@ -179,6 +179,12 @@ def test_ray_bundle(ajar):
     assert ob.data.materials[0].node_tree.nodes.get("Attribute") is not None
     assert local["hit_first"] + local["entered_neighbour"] + local["escaped_grid"] == 200
     assert sum(local["neighbours"].values()) == local["entered_neighbour"]
+    p.ray_strategy = "HEMISPHERE"
+    bpy.ops.openportals.ray_bundle()
+    pts = np.empty(400 * 3, np.float32)
+    bpy.data.objects["OpenPortals Rays"].data.position_data.foreach_get("vector", pts)
+    d = pts.reshape(-1, 2, 3)[:, 1] - pts.reshape(-1, 2, 3)[:, 0]
+    assert (d[:, 2] >= -1e-6).all()  # the cursor's Z axis
     p.ray_strategy = "PORTAL"
     bpy.ops.openportals.ray_bundle()
     portal = p.ray_stats

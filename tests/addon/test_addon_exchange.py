@@ -70,3 +70,12 @@ def test_bad_input_is_reported():
         run.extract(v, np.zeros((0, 3), int))
     with pytest.raises(run.OpenPortalsError, match="budget"):
         run.extract(v, t, run.Settings(resolution=400, memory_budget_mb=16))
+
+
+def test_progress_and_cancel():
+    v, t = box((0, 0, 0), (1, 1, 1))
+    seen = []
+    run.extract(v, t, run.Settings(resolution=8), progress=lambda s, f: seen.append(s))
+    assert seen == ["voxelize", "analyze", "polygons"]
+    with pytest.raises(run.Cancelled):
+        run.extract(v, t, run.Settings(resolution=8), cancelled=lambda: True)
