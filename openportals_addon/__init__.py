@@ -28,6 +28,8 @@ def unregister():
     import bpy
 
     from . import operators, panels, properties
+    if not hasattr(bpy.types.Scene, "openportals"):
+        return  # not registered
     if _cli_handle is not None:
         bpy.utils.unregister_cli_command(_cli_handle)
         _cli_handle = None

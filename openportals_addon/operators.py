@@ -132,9 +132,15 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
         wm.progress_end()
         wm.openportals_progress = 0.0
         wm.openportals_stage = ""
-        context.workspace.status_text_set(None)
-        for area in context.screen.areas:
-            area.tag_redraw()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        self._redraw(context)
+
+    @staticmethod
+    def _redraw(context):
+        for area in (context.screen.areas if context.screen is not None else ()):
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
 
     def modal(self, context, event):
         state = self._state
@@ -150,10 +156,9 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
         wm.progress_update(int(pct))
         wm.openportals_progress = pct
         wm.openportals_stage = state["stage"]
-        context.workspace.status_text_set(f"OpenPortals: {state['stage']} ({pct:.0f}%), Esc to cancel")
-        for area in context.screen.areas:
-            if area.type == "VIEW_3D":
-                area.tag_redraw()
+        if context.workspace is not None:
+            context.workspace.status_text_set(f"OpenPortals: {state['stage']} ({pct:.0f}%), Esc to cancel")
+        self._redraw(context)
         if self._thread.is_alive():
             return {"RUNNING_MODAL"}
         self._end(context)

@@ -88,14 +88,29 @@ class OPENPORTALS_PT_diagnostics(_Base, bpy.types.Panel):
                 box.label(text=f"  reach region {lab}: {n}")
 
 
+def _menu_object(self, context):
+    # Menu search (F3) finds operators that are in a menu.
+    self.layout.separator()
+    self.layout.operator("openportals.extract", icon="VIEW_PERSPECTIVE")
+    self.layout.operator("openportals.ray_bundle", icon="LIGHT_SUN")
+
+
+def _menu_export(self, context):
+    self.layout.operator("openportals.export", text="OpenPortals Portals (.ply, .json, .gltf)")
+
+
 classes = (OPENPORTALS_PT_main, OPENPORTALS_PT_stats, OPENPORTALS_PT_diagnostics)
 
 
 def register():
     for c in classes:
         bpy.utils.register_class(c)
+    bpy.types.VIEW3D_MT_object.append(_menu_object)
+    bpy.types.TOPBAR_MT_file_export.append(_menu_export)
 
 
 def unregister():
+    bpy.types.TOPBAR_MT_file_export.remove(_menu_export)
+    bpy.types.VIEW3D_MT_object.remove(_menu_object)
     for c in reversed(classes):
         bpy.utils.unregister_class(c)

@@ -325,3 +325,15 @@ def test_reachable_from_cursor(ajar):
     assert reach["regions"] <= everything["regions"]
     p.reachable = "CAMERA_LIGHTS"
     _fails(bpy, "no camera")
+
+
+def test_in_menus_for_f3_search_and_unregister_cleanly(addon):
+    import bpy
+    fns = [f.__name__ for f in bpy.types.VIEW3D_MT_object._dyn_ui_initialize()]
+    assert "_menu_object" in fns
+    addon.unregister()
+    assert not hasattr(bpy.types.Scene, "openportals") and not hasattr(bpy.types, "OPENPORTALS_OT_extract")
+    assert "_menu_object" not in [f.__name__ for f in bpy.types.VIEW3D_MT_object._dyn_ui_initialize()]
+    addon.unregister()  # twice is harmless
+    addon.register()
+    assert hasattr(bpy.types.Scene, "openportals") and hasattr(bpy.types, "OPENPORTALS_OT_extract")
