@@ -5,7 +5,6 @@ Launch Ray Bundle, Export. Thin: gather from Blender, call :mod:`.run`, make dat
 from __future__ import annotations
 
 import json
-import threading
 import time
 
 import bpy
@@ -76,8 +75,7 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     _timer = None
-    _thread = None
-    _state = None
+    _job = None
 
     @classmethod
     def poll(cls, context):
@@ -106,20 +104,7 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
             return {"CANCELLED"}
         self._info = info
         self._key = _key(settings, v, t, bounds, info)
-        state = self._state = {"stage": "start", "frac": 0.0, "cancel": False, "result": None, "error": None}
-
-        def work():
-            try:
-                state["result"] = run.extract(
-                    v, t, settings, bounds, cancelled=lambda: state["cancel"], seeds=info["seeds"],
-                    progress=lambda s, f: state.update(stage=s, frac=f))
-            except run.Cancelled:
-                pass
-            except Exception as exc:  # reported on the main thread
-                state["error"] = exc
-
-        self._thread = threading.Thread(target=work, name="openportals-extract", daemon=True)
-        self._thread.start()
+        self._job = run.Job(v, t, settings, bounds, info["seeds"])
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
         wm.progress_begin(0, 100)
@@ -143,32 +128,32 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
                 area.tag_redraw()
 
     def modal(self, context, event):
-        state = self._state
+        job = self._job
         if event.type == "ESC":
-            state["cancel"] = True
+            job.cancel()
             self._end(context)
             self.report({"WARNING"}, "OpenPortals: cancelled, scene unchanged")
             return {"CANCELLED"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
         wm = context.window_manager
-        pct = 100.0 * state["frac"]
+        pct = 100.0 * job.fraction
         wm.progress_update(int(pct))
         wm.openportals_progress = pct
-        wm.openportals_stage = state["stage"]
+        wm.openportals_stage = job.stage
         if context.workspace is not None:
-            context.workspace.status_text_set(f"OpenPortals: {state['stage']} ({pct:.0f}%), Esc to cancel")
+            context.workspace.status_text_set(f"OpenPortals: {job.stage} ({pct:.0f}%), Esc to cancel")
         self._redraw(context)
-        if self._thread.is_alive():
+        if not job.done:
             return {"RUNNING_MODAL"}
         self._end(context)
-        if state["error"] is not None:
-            exc = state["error"]
+        if job.error is not None:
+            exc = job.error
             msg = str(exc) if isinstance(exc, run.OpenPortalsError) else f"OpenPortals failed: {type(exc).__name__}: {exc}"
             self.report({"ERROR"}, msg)
             return {"CANCELLED"}
         try:
-            stats = finish(context.scene, state["result"], self._info, self._key)
+            stats = finish(context.scene, job.result, self._info, self._key)
         except Exception as exc:
             self.report({"ERROR"}, f"OpenPortals failed making objects: {exc}")
             return {"CANCELLED"}

@@ -53,7 +53,8 @@ class OPENPORTALS_PT_stats(_Base, bpy.types.Panel):
         sh = s["shape"]
         col.label(text=f"Grid {sh[0]} x {sh[1]} x {sh[2]}, voxel {s['voxel_size']:.4g}")
         col.label(text=f"{s['regions']} regions, {s['portals']} portals ({s['portal_polygons']} polygons)")
-        col.label(text=f"Memory ~{s['memory_mb']:.0f} MB, {s['triangles']} triangles")
+        col.label(text=f"Memory: peak ~{s['memory_mb']:.0f} MB, kept {s.get('result_mb', 0):.0f} MB")
+        col.label(text=f"{s['triangles']} triangles of {s.get('objects', 0)} objects")
         col.label(text=f"Total {s['seconds']['total']:.2f} s")
         col.prop(p, "show_stages")
         if p.show_stages:

@@ -8,6 +8,7 @@ made elsewhere (:mod:`.objects`), from the :class:`Extraction` this returns.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass, field, replace
 
@@ -225,6 +226,8 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
         "portal_polygons": len(pp),
         "overlay_polygons": len(op),
         "memory_mb": round(grid.solid.size * BYTES_PER_VOXEL / 2**20, 1),
+        "result_mb": round(sum(a.nbytes for a in (grid.solid, res.distance, res.opening, res.forest,
+                                                  res.opening_labels, res.region_roots, res.labels)) / 2**20, 1),
         "seconds": {k: round(x, 4) for k, x in seconds.items()},
         "triangles": int(len(tri)),
         "fill": settings.fill,
@@ -253,6 +256,46 @@ def extract(vertices, triangles, settings: Settings = Settings(), bounds=None, p
                 progress(stage, frac)
     except StopIteration as stop:
         return stop.value
+
+
+class Job:
+    """:func:`extract` in a worker thread, for the modal operator: poll it from a timer,
+    cancel it between stages. The thread never touches Blender data."""
+
+    def __init__(self, vertices, triangles, settings: Settings = Settings(), bounds=None, seeds=None):
+        self.stage, self.fraction = "start", 0.0
+        self.result, self.error = None, None
+        self._cancel = False
+        self._thread = threading.Thread(target=self._work, name="openportals-extract", daemon=True,
+                                        args=(vertices, triangles, settings, bounds, seeds))
+        self._thread.start()
+
+    def _work(self, v, t, settings, bounds, seeds):
+        try:
+            result = extract(v, t, settings, bounds, progress=self._progress,
+                             cancelled=lambda: self._cancel, seeds=seeds)
+            if not self._cancel:
+                self.result = result
+        except Cancelled:
+            pass
+        except Exception as exc:  # noqa: BLE001 - handed to the main thread, reported there
+            self.error = exc
+
+    def _progress(self, stage, fraction):
+        self.stage, self.fraction = stage, fraction
+
+    @property
+    def done(self) -> bool:
+        return not self._thread.is_alive()
+
+    def cancel(self):
+        """Stop at the next stage boundary; the result, if any, is dropped."""
+        self._cancel = True
+        self.result = None
+
+    def wait(self, timeout=None):
+        self._thread.join(timeout)
+        return self.done
 
 
 def with_overrides(settings: Settings, **kw) -> Settings:

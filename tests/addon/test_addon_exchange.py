@@ -79,3 +79,15 @@ def test_progress_and_cancel():
     assert seen == ["voxelize", "analyze", "polygons"]
     with pytest.raises(run.Cancelled):
         run.extract(v, t, run.Settings(resolution=8), cancelled=lambda: True)
+
+
+def test_job_runs_in_a_thread_and_cancels():
+    v, t = box((0, 0, 0), (1, 1, 1))
+    job = run.Job(v, t, run.Settings(resolution=16))
+    assert job.wait(60) and job.error is None
+    assert job.result.stats["shape"] == [18, 18, 18] and job.stage == "polygons"
+    job = run.Job(v, t, run.Settings(resolution=16))
+    job.cancel()
+    assert job.wait(60) and job.result is None and job.error is None
+    job = run.Job(v, t, run.Settings(resolution=3000, memory_budget_mb=10))
+    assert job.wait(60) and isinstance(job.error, run.OpenPortalsError)
