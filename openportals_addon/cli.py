@@ -5,8 +5,6 @@ The same :func:`main` runs under the ``bpy`` module (``python -m openportals_add
 1 on bad input (message on stderr), 2 on bad arguments.
 """
 
-from __future__ import annotations
-
 import argparse
 import json
 import os

@@ -1,8 +1,6 @@
 """Exports of a run: PLY and JSON (pure Python, :mod:`.exchange`), glTF and USD (Blender's
 exporters, applied to the portal objects of the OpenPortals collection)."""
 
-from __future__ import annotations
-
 import os
 
 import bpy

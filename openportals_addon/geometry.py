@@ -146,7 +146,6 @@ def overlay_polygons(solid, labels, origin, voxel_size) -> Polygons:
     solid = np.asarray(solid, bool)
     labels = np.asarray(labels)
     keys, us, vs = [], [], []
-    axes, planes, normals = [], [], []
     for a in range(3):
         if solid.shape[a] < 2:
             continue

@@ -5,8 +5,6 @@ everything exists is the previous "OpenPortals" collection removed and the new o
 place, so a failure leaves the scene as it was and a rerun never duplicates.
 """
 
-from __future__ import annotations
-
 import json
 
 import bpy

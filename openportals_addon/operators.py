@@ -2,8 +2,6 @@
 Launch Ray Bundle, Export. Thin: gather from Blender, call :mod:`.run`, make data with
 :mod:`.objects`."""
 
-from __future__ import annotations
-
 import json
 import time
 

@@ -1,7 +1,5 @@
 """The sidebar panels (View3D > Sidebar > OpenPortals): settings, run, statistics, diagnostics."""
 
-from __future__ import annotations
-
 import bpy
 
 from . import rays

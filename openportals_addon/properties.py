@@ -1,7 +1,5 @@
 """The scene's OpenPortals settings (one PropertyGroup that flows down the whole run)."""
 
-from __future__ import annotations
-
 import json
 
 import bpy

@@ -27,7 +27,6 @@ STAGES = ("voxelize", "analyze", "polygons")
 class OpenPortalsError(Exception):
     """A problem with the user's input, worded for the Blender info area."""
 
-
 class Cancelled(Exception):
     """The user cancelled the run."""
 

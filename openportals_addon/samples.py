@@ -1,8 +1,6 @@
 """A built-in sample scene (the paper's Ajar Door, simplified): two rooms joined by a door left
 slightly open, a table in the main room. Used by the demo when no .blend is given, and by tests."""
 
-from __future__ import annotations
-
 import bpy
 import numpy as np
 

@@ -1,8 +1,6 @@
 """Gather the scene's triangles through the evaluated depsgraph (modifiers applied, instances
 expanded, world transforms, hidden objects skipped)."""
 
-from __future__ import annotations
-
 import hashlib
 
 import numpy as np
