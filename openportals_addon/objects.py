@@ -45,7 +45,7 @@ class _Made:
 def _remove_id(idb):
     coll = {bpy.types.Object: bpy.data.objects, bpy.types.Mesh: bpy.data.meshes,
             bpy.types.Material: bpy.data.materials, bpy.types.Collection: bpy.data.collections,
-            bpy.types.Curves: bpy.data.hair_curves}
+            bpy.types.Curves: bpy.data.hair_curves, bpy.types.Curve: bpy.data.curves}
     for t, c in coll.items():
         if isinstance(idb, t):
             c.remove(idb)
@@ -205,42 +205,88 @@ def build(scene, extraction):
     return root
 
 
-def build_rays(scene, origins, directions, lengths, outcome, radius):
+def _outcome_materials(made):
+    """One flat material per outcome, for the legacy-curve fallback (no attributes there)."""
+    mats = []
+    for k in rays.OUTCOMES:
+        name = f"{MAT_RAYS} {k}"
+        mat = bpy.data.materials.get(name)
+        if mat is None or not mat.get(TAG):
+            mat = made.add(bpy.data.materials.new(name))
+            mat[TAG] = "material"
+            if mat.node_tree is None:
+                mat.use_nodes = True
+            bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+            bsdf.inputs["Base Color"].default_value = rays.OUTCOME_COLORS[k]
+            bsdf.inputs["Emission Color"].default_value = rays.OUTCOME_COLORS[k]
+            bsdf.inputs["Emission Strength"].default_value = 1.0
+            mat.diffuse_color = rays.OUTCOME_COLORS[k]
+        mats.append(mat)
+    return mats
+
+
+def _rays_curves(n, pts, outcome, radius, made):
+    """Curves data (Blender 4.x hair curves): one two-point curve per ray, curve attributes."""
+    cv = made.add(bpy.data.hair_curves.new(RAYS))
+    cv[TAG] = "rays"
+    cv.add_curves([2] * n)
+    cv.position_data.foreach_set("vector", pts.astype(np.float32).ravel())
+    rad = cv.attributes.get("radius") or cv.attributes.new("radius", "FLOAT", "POINT")
+    rad.data.foreach_set("value", np.full(2 * n, radius, np.float32))
+    a = cv.attributes.new("outcome", "INT", "CURVE")
+    a.data.foreach_set("value", outcome.astype(np.int32))
+    table = np.array([rays.OUTCOME_COLORS[k] for k in rays.OUTCOMES], np.float32)
+    c = cv.attributes.new("outcome_color", "FLOAT_COLOR", "CURVE")
+    c.data.foreach_set("color", table[outcome].ravel())
+    cv.materials.append(_attribute_material(MAT_RAYS, "outcome_color", made, emission=1.0))
+    return cv
+
+
+def _rays_legacy(n, pts, outcome, radius, made):
+    """Legacy Curve with a bevel (renders everywhere): one poly spline per ray, material by outcome."""
+    cu = made.add(bpy.data.curves.new(RAYS, "CURVE"))
+    cu[TAG] = "rays"
+    cu.dimensions = "3D"
+    cu.bevel_depth = radius
+    for m in _outcome_materials(made):
+        cu.materials.append(m)
+    p = pts.reshape(n, 2, 3)
+    for i in range(n):
+        sp = cu.splines.new("POLY")
+        sp.points.add(1)
+        sp.points.foreach_set("co", np.c_[p[i], np.ones(2)].ravel())
+        sp.material_index = int(outcome[i])
+    return cu
+
+
+def build_rays(scene, origins, directions, lengths, outcome, radius, legacy=None):
     """Replace the ray bundle object: a Curves object (renders in EEVEE and Cycles), one
-    two-point curve per ray, coloured by outcome (curve attributes ``outcome`` and ``outcome_color``)."""
+    two-point curve per ray, coloured by outcome (curve attributes ``outcome`` and
+    ``outcome_color``); a bevelled legacy Curve where Curves cannot be filled from Python."""
     made = _Made()
     n = len(origins)
     try:
-        cv = made.add(bpy.data.hair_curves.new(RAYS))
-        cv[TAG] = "rays"
-        cv.add_curves([2] * n)
         pts = np.stack([origins, origins + directions * lengths[:, None]], 1).reshape(-1, 3)
-        cv.position_data.foreach_set("vector", pts.astype(np.float32).ravel())
-        rad = cv.attributes.get("radius") or cv.attributes.new("radius", "FLOAT", "POINT")
-        rad.data.foreach_set("value", np.full(2 * n, radius, np.float32))
-        a = cv.attributes.new("outcome", "INT", "CURVE")
-        a.data.foreach_set("value", outcome.astype(np.int32))
-        table = np.array([rays.OUTCOME_COLORS[k] for k in rays.OUTCOMES], np.float32)
-        c = cv.attributes.new("outcome_color", "FLOAT_COLOR", "CURVE")
-        c.data.foreach_set("color", table[outcome].ravel())
-        cv.materials.append(_attribute_material(MAT_RAYS, "outcome_color", made, emission=1.0))
+        if legacy is None:
+            legacy = "add_curves" not in bpy.types.Curves.bl_rna.functions
+        data = (_rays_legacy if legacy else _rays_curves)(n, pts, outcome, radius, made)
         root = bpy.data.collections.get(COLLECTION)
         if root is None or not root.get(TAG):
             root = made.add(bpy.data.collections.new(COLLECTION))
             root[TAG] = "collection"
             scene.collection.children.link(root)
         old = bpy.data.objects.get(RAYS)
-        ob = made.add(bpy.data.objects.new(RAYS + " (new)", cv))
+        ob = made.add(bpy.data.objects.new(RAYS + " (new)", data))
         ob[TAG] = "rays"
         root.objects.link(ob)
     except BaseException:
         made.remove_all()
         raise
     if old is not None and old.get(TAG):
-        data = old.data
+        old_data = old.data
         bpy.data.objects.remove(old)
-        if data is not None and data.users == 0:
-            _remove_id(data)
+        if old_data is not None and old_data.users == 0:
+            _remove_id(old_data)
     ob.name = RAYS
-    cv.name = RAYS
+    data.name = RAYS
     return ob

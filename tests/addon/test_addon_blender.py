@@ -337,3 +337,16 @@ def test_in_menus_for_f3_search_and_unregister_cleanly(addon):
     addon.unregister()  # twice is harmless
     addon.register()
     assert hasattr(bpy.types.Scene, "openportals") and hasattr(bpy.types, "OPENPORTALS_OT_extract")
+
+
+def test_legacy_curve_rays_fallback(ajar, addon):
+    import importlib
+    objects = importlib.import_module(addon.__name__ + ".openportals_addon.objects")
+    bpy = ajar
+    o = np.zeros((5, 3))
+    d = np.tile([1.0, 0, 0], (5, 1))
+    ob = objects.build_rays(bpy.context.scene, o, d, np.ones(5), np.array([0, 1, 2, 1, 0]), 0.01, legacy=True)
+    assert ob.type == "CURVE" and len(ob.data.splines) == 5 and ob.data.bevel_depth > 0
+    assert [s.material_index for s in ob.data.splines] == [0, 1, 2, 1, 0]
+    ob2 = objects.build_rays(bpy.context.scene, o, d, np.ones(5), np.zeros(5, int), 0.01)
+    assert ob2.type == "CURVES" and ob2.name == "OpenPortals Rays" and len(bpy.data.curves) == 0
