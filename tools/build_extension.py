@@ -174,6 +174,10 @@ _ID = re.compile(r"^[a-z][a-z0-9_]*$")
 _VERSION = re.compile(r"^\d+\.\d+\.\d+$")
 KNOWN_PLATFORMS = {"windows-x64", "windows-arm64", "macos-x64", "macos-arm64", "linux-x64", "linux-arm64"}
 KNOWN_PERMISSIONS = {"files", "network", "clipboard", "camera", "microphone"}
+ADDON_TAGS = {"3D View", "Add Curve", "Add Mesh", "Animation", "Bake", "Camera", "Compositing", "Development",
+              "Game Engine", "Geometry Nodes", "Grease Pencil", "Import-Export", "Lighting", "Material",
+              "Modeling", "Mesh", "Node", "Object", "Paint", "Physics", "Pipeline", "Render", "Rigging", "Scene",
+              "Sculpt", "Sequencer", "System", "Text Editor", "Tracking", "User Interface", "UV"}
 
 
 def validate(path):
@@ -207,6 +211,9 @@ def validate(path):
     lic = m.get("license", [])
     if not lic or not all(str(x).startswith("SPDX:") for x in lic):
         problems.append("license must be a list of SPDX: identifiers")
+    bad_tags = [t for t in m.get("tags", []) if t not in ADDON_TAGS]
+    if bad_tags:
+        problems.append(f"unknown tags {bad_tags}")
     plats = m.get("platforms", [])
     if any(p not in KNOWN_PLATFORMS for p in plats):
         problems.append(f"unknown platform in {plats}")
