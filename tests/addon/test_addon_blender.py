@@ -243,14 +243,22 @@ def test_cli_and_exports_round_trip(ajar, addon, tmp_path):
     assert cli.main(["extract", "--out", str(tmp_path / "x")]) == 1
 
 
-def test_render_overlays(ajar, addon, tmp_path):
+@pytest.mark.parametrize("engine", ["CYCLES", "BLENDER_EEVEE"])
+def test_render_overlays_shows_region_colours(ajar, addon, tmp_path, engine):
     bpy = ajar
     cli = addon.openportals_addon.cli
     ex, _ = cli.extract(str(tmp_path), formats=("json",), resolution=24)
     before = snapshot(bpy)
-    png = cli.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), samples=1, size=(64, 40))
-    assert os.path.getsize(png) > 0
-    assert snapshot(bpy) == before
+    png = cli.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), engine=engine, samples=2,
+                              size=(64, 40))
+    assert snapshot(bpy) == before and bpy.context.scene.render.engine != "OpenPortals"
+    img = bpy.data.images.load(png)
+    px = np.array(img.pixels[:]).reshape(-1, 4)[:, :3]
+    bpy.data.images.remove(img)
+    # several saturated region colours, not a grey material
+    sat = px.max(1) - px.min(1)
+    hues = {tuple(c) for c in np.round(px[sat > 0.15] * 4)}
+    assert (sat > 0.15).mean() > 0.3 and len(hues) >= 3
 
 
 @pytest.mark.skipif(SHARED_SCENES is None, reason="no shared scenes")
