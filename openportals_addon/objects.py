@@ -70,6 +70,33 @@ def _mesh(name, polys: geometry.Polygons, made):
     return me
 
 
+def _mesh_ngons(name, ng: geometry.NGons, made):
+    verts = ng.vertices
+    idx = np.arange(len(verts))
+    if len(verts):
+        verts, inv = np.unique(np.round(verts, 9), axis=0, return_inverse=True)
+        idx = inv.reshape(-1)
+    me = made.add(bpy.data.meshes.new(name))
+    me[TAG] = "mesh"
+    made.names.append((me, name))
+    me.vertices.add(len(verts))
+    me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
+    me.loops.add(len(idx))
+    me.loops.foreach_set("vertex_index", idx.astype(np.int32))
+    me.polygons.add(len(ng))
+    starts = np.r_[0, np.cumsum(ng.sizes)[:-1]] if len(ng) else np.zeros(0)
+    me.polygons.foreach_set("loop_start", starts.astype(np.int32))
+    me.update()
+    return me
+
+
+def _ngons_select(ng: geometry.NGons, mask):
+    ends = np.cumsum(ng.sizes)
+    keep = np.repeat(mask, ng.sizes)
+    return geometry.NGons(ng.vertices[keep], ng.sizes[mask], ng.axis[mask], ng.normal[mask], ng.group[mask],
+                          ng.area[mask]) if len(ends) else ng
+
+
 def _attr(me, name, kind, domain, values):
     a = me.attributes.new(name, kind, domain)
     key = {"INT": "value", "FLOAT": "value", "FLOAT_COLOR": "color", "BYTE_COLOR": "color"}[kind]
@@ -144,13 +171,14 @@ def build(scene, extraction):
         root.children.link(pcoll)
 
         # Region overlay: each scene-voxel face coloured by the region of the empty voxel it faces.
-        op = extraction.overlay_polygons
+        op = extraction.overlay_ngons if extraction.overlay_ngons is not None else extraction.overlay_polygons
         colors = geometry.region_colors(len(extraction.regions))
-        me = _mesh(OVERLAY, op, made)
+        me = (_mesh_ngons if extraction.overlay_ngons is not None else _mesh)(OVERLAY, op, made)
         _attr(me, "region", "INT", "FACE", op.group)
         _attr(me, "region_color", "FLOAT_COLOR", "FACE", colors[op.group])
         # Colour attributes proper (solid-mode "Attribute" colouring) live on points or corners.
-        _attr(me, "region_color_corner", "BYTE_COLOR", "CORNER", np.repeat(colors[op.group], 4, 0))
+        sizes = op.sizes if extraction.overlay_ngons is not None else np.full(len(op), 4)
+        _attr(me, "region_color_corner", "BYTE_COLOR", "CORNER", np.repeat(colors[op.group], sizes, 0))
         me.color_attributes.active_color_name = "region_color_corner"
         me.color_attributes.render_color_index = me.color_attributes.active_color_index
         # Emission keeps the colours readable inside closed rooms lit by nothing.
@@ -159,21 +187,21 @@ def build(scene, extraction):
         ov["regions"] = len(extraction.regions)
 
         # Portals: one object per portal, faces merged into rectangles.
-        pp = extraction.portal_polygons
+        ngons = extraction.portal_ngons
+        pp = ngons if ngons is not None else extraction.portal_polygons
         pmat = _attribute_material(MAT_PORTAL, "portal_color", made, alpha=0.6, emission=0.5)
-        table = exchange.portal_face_table(extraction)
         vs2 = extraction.grid.voxel_size ** 2
         for i, portal in enumerate(extraction.portals):
             sel = pp.group == i
-            sub = pp.select(sel)
+            sub = _ngons_select(pp, sel) if ngons is not None else pp.select(sel)
             name = exchange.portal_name(portal.regions)
-            pm = _mesh(name, sub, made)
+            pm = (_mesh_ngons if ngons is not None else _mesh)(name, sub, made)
             a, b = portal.regions
             nf = len(sub)
             _attr(pm, "portal_id", "INT", "FACE", np.full(nf, i))
             _attr(pm, "region_a", "INT", "FACE", np.full(nf, a))
             _attr(pm, "region_b", "INT", "FACE", np.full(nf, b))
-            _attr(pm, "area", "FLOAT", "FACE", table["area"][sel])
+            _attr(pm, "area", "FLOAT", "FACE", sub.area)
             nv = len(pm.vertices)
             # Point-domain copies with glTF's custom-attribute prefix, so they survive export.
             _attr(pm, "_portal_id", "INT", "POINT", np.full(nv, i))

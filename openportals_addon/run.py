@@ -100,6 +100,8 @@ class Extraction:
     overlay_polygons: geometry.Polygons = field(repr=False)
     settings: Settings
     stats: dict
+    portal_ngons: geometry.NGons = field(default=None, repr=False)
+    overlay_ngons: geometry.NGons = field(default=None, repr=False)
 
 
 def clean_triangles(vertices, triangles):
@@ -211,6 +213,10 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
     t = time.perf_counter()
     pp = geometry.portal_polygons(portals, grid.origin, grid.voxel_size)
     op = geometry.overlay_polygons(grid.solid, labels, grid.origin, grid.voxel_size)
+    # Portal meshes in Blender take n-gons: one simple polygon per hole-free planar patch (the
+    # overlay keeps the faster rectangles: it is a picture, not geometry anyone samples).
+    pn = geometry.portal_ngons(portals, grid.origin, grid.voxel_size)
+    on = None
     seconds["polygons"] = time.perf_counter() - t
     seconds["total"] = time.perf_counter() - t0
 
@@ -224,6 +230,7 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
         "portal_faces": int(sum(p.face_count for p in portals)),
         "portal_polygons": len(pp),
         "overlay_polygons": len(op),
+        "portal_ngons": len(pn),
         "memory_mb": round(grid.solid.size * BYTES_PER_VOXEL / 2**20, 1),
         "result_mb": round(sum(a.nbytes for a in (grid.solid, res.distance, res.opening, res.forest,
                                                   res.opening_labels, res.region_roots, res.labels)) / 2**20, 1),
@@ -234,7 +241,7 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
         "labeling": settings.labeling,
         "border": settings.border,
     }
-    return Extraction(grid, res, labels, portals, regions, pp, op, settings, stats)
+    return Extraction(grid, res, labels, portals, regions, pp, op, settings, stats, pn, on)
 
 
 def extract(vertices, triangles, settings: Settings = Settings(), bounds=None, progress=None,

@@ -76,3 +76,42 @@ def test_settings_are_checked():
         run.Settings(resolution=1)
     with pytest.raises(run.OpenPortalsError, match="memory budget"):
         run.check_budget((1000, 1000, 1000), run.Settings(memory_budget_mb=10))
+
+
+def _inside(poly, pts):
+    """Even-odd point in polygon (2-D)."""
+    x, y = pts[:, 0][:, None], pts[:, 1][:, None]
+    x0, y0 = poly[:, 0][None], poly[:, 1][None]
+    x1, y1 = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
+    cross = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / np.where(y1 == y0, 1, y1 - y0))
+    return cross.sum(1) % 2 == 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_ngons_cover_every_square_once(seed):
+    rng = np.random.default_rng(seed)
+    m = rng.random((2, 10, 8)) < (0.5 + 0.1 * seed)
+    key, u, v = np.nonzero(m)
+    n = len(key)
+    ng = geometry.ngons_from_squares(key, u, v, np.full(n, 2), key, np.ones(n, np.int64), key, np.zeros(3), 1.0)
+    assert ng.area.sum() == pytest.approx(n)
+    cover = np.zeros(m.shape, int)
+    starts = np.r_[0, np.cumsum(ng.sizes)]
+    centres = np.stack(np.meshgrid(np.arange(10) + 0.5, np.arange(8) + 0.5, indexing="ij"), -1).reshape(-1, 2)
+    for i in range(len(ng)):
+        poly = ng.vertices[starts[i]:starts[i + 1]]
+        k = int(poly[0, 2])
+        cover[k] += _inside(poly[:, :2], centres).reshape(10, 8)
+        # counter-clockwise (normal +z)
+        x, y = poly[:, 0], poly[:, 1]
+        assert np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)) > 0
+    assert np.array_equal(cover, m.astype(int))
+    assert len(ng) <= len(geometry.merge_unit_squares(key, u, v)[0])
+
+
+def test_l_shape_is_one_polygon():
+    u = np.array([0, 1, 2, 0, 0])
+    v = np.array([0, 0, 0, 1, 2])
+    z = np.zeros(5, np.int64)
+    ng = geometry.ngons_from_squares(z, u, v, np.full(5, 2), z, -np.ones(5, np.int64), z, np.zeros(3), 0.5)
+    assert len(ng) == 1 and ng.sizes.tolist() == [6] and ng.area[0] == pytest.approx(5 * 0.25)
