@@ -53,7 +53,7 @@ def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
 def corner_columns(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Triangle corners as a C-contiguous (3 coordinates, 3 corners, m) array: every
     ``[coordinate, corner]`` column is contiguous, which keeps per-triangle arithmetic fast."""
-    return np.ascontiguousarray(vertices.T)[:, np.ascontiguousarray(triangles.T)]
+    return np.take(np.ascontiguousarray(vertices.T), np.ascontiguousarray(triangles.T), axis=1)
 
 
 def degenerate(vertices: np.ndarray, triangles: np.ndarray, corners=None) -> np.ndarray:
@@ -61,7 +61,8 @@ def degenerate(vertices: np.ndarray, triangles: np.ndarray, corners=None) -> np.
     c = corner_columns(vertices, triangles) if corners is None else corners
     corner = c.transpose(1, 0, 2)  # [corner, coordinate, triangle]; columns stay contiguous
     e1, e2, e3 = corner[1] - corner[0], corner[2] - corner[0], corner[2] - corner[1]
-    cross = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0])
-    area2 = np.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
-    longest2 = np.maximum(np.maximum((e1 ** 2).sum(0), (e2 ** 2).sum(0)), (e3 ** 2).sum(0))
-    return ~(area2 > DEGENERATE_RELATIVE_AREA * longest2)
+    area2 = np.zeros(e1.shape[1])  # |e1 x e2|^2, (twice the area)^2
+    for i, j in ((1, 2), (2, 0), (0, 1)):
+        area2 += (e1[i] * e2[j] - e1[j] * e2[i]) ** 2
+    longest2 = np.maximum(np.maximum((e1 * e1).sum(0), (e2 * e2).sum(0)), (e3 * e3).sum(0))
+    return ~(area2 > (DEGENERATE_RELATIVE_AREA * longest2) ** 2)

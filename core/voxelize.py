@@ -159,13 +159,18 @@ def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=No
 
     # voxel units, voxel centres on the integer lattice; the same vertex gives the same bits
     # in every triangle that uses it
-    corners = (corners - origin[:, None, None]) / size - 0.5
-    if not np.isfinite(corners).all():
+    if not np.isfinite((np.stack([lo, hi]) - origin) / size).all():  # the extremes bound the rest
         raise ValueError("the mesh coordinates overflow at this voxel size; use a larger voxel_size")
+    corners = (corners - origin[:, None, None]) / size - 0.5
+    # each triangle's box on the lattice, per coordinate: first and last centre inside it,
+    # and its extent in depth (shared by the three axes)
+    low = np.minimum(np.minimum(corners[:, 0], corners[:, 1]), corners[:, 2])
+    high = np.maximum(np.maximum(corners[:, 0], corners[:, 1]), corners[:, 2])
+    box = (np.ceil(low).astype(np.int64), np.floor(high).astype(np.int64), low, high)
     solid = np.zeros(shape, dtype=bool)
     votes = np.zeros(shape, dtype=np.uint8) if fill else None
     for axis in range(3):
-        _cast_axis(corners, axis, solid, votes)
+        _cast_axis(corners, box, axis, solid, votes)
     filled = 0
     if fill:
         inside = (votes >= 2) & ~solid
@@ -280,32 +285,26 @@ def _check_budget(shape, max_voxels, lo, hi, resolution, voxel_size, bounds, pad
     )
 
 
-def _cast_axis(corners, axis, solid, votes):
+def _cast_axis(corners, box, axis, solid, votes):
     """Cast the rays along ``axis`` through every voxel centre; mark voxels holding a hit.
 
     ``corners`` (3 coordinates, 3 corners, m) are in voxel units with centres on the integer
-    lattice. With ``votes``, also add this axis's inside-parity (1 where an odd number of
-    hits lies before the centre) for the solid fill.
+    lattice; ``box`` holds, per coordinate and triangle, the first and last lattice value in
+    the triangle's range and the range itself. With ``votes``, also add this axis's
+    inside-parity (1 where an odd number of hits lies before the centre) for the solid fill.
     """
     u, w = (axis + 1) % 3, (axis + 2) % 3
     n_a, n_u, n_w = solid.shape[axis], solid.shape[u], solid.shape[w]
     pu, pw, pt = corners[u], corners[w], corners[axis]  # (3, m) each
-
-    def low(x):
-        return np.minimum(np.minimum(x[0], x[1]), x[2])
-
-    def high(x):
-        return np.maximum(np.maximum(x[0], x[1]), x[2])
+    first, last, low, high = box
 
     # lattice points (rays) inside each projected triangle's box, clipped to the grid
-    j0 = np.maximum(np.ceil(low(pu)), 0).astype(np.int64)
-    j1 = np.minimum(np.floor(high(pu)), n_u - 1).astype(np.int64)
-    k0 = np.maximum(np.ceil(low(pw)), 0).astype(np.int64)
-    k1 = np.minimum(np.floor(high(pw)), n_w - 1).astype(np.int64)
-    nj, nk = np.maximum(j1 - j0 + 1, 0), np.maximum(k1 - k0 + 1, 0)
-    live = (nj > 0) & (nk > 0) & (low(pt) <= n_a - 0.5)  # beyond the grid's far end: nothing
+    j0, k0 = np.maximum(first[u], 0), np.maximum(first[w], 0)
+    nj = np.minimum(last[u], n_u - 1) - j0 + 1
+    nk = np.minimum(last[w], n_w - 1) - k0 + 1
+    live = (nj > 0) & (nk > 0) & (low[axis] <= n_a - 0.5)  # beyond the grid's far end: nothing
     if votes is None:
-        live &= high(pt) >= -0.5  # ... nor, for the surface alone, before its near end
+        live &= high[axis] >= -0.5  # ... nor, for the surface alone, before its near end
     live = np.flatnonzero(live)
     pu, pw, pt = pu[:, live], pw[:, live], pt[:, live]
     edges = _edge_functions(pu, pw)
