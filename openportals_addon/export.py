@@ -68,7 +68,7 @@ def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem
     if "gltf" in formats and extraction.portals:
         out["gltf"] = export_gltf(scene, os.path.join(out_dir, stem + ".gltf"))
     if "usd" in formats and extraction.portals:
-        out["usd"] = export_usd(scene, os.path.join(out_dir, stem + ".usdc"))
+        out["usd"] = export_usd(scene, os.path.join(out_dir, stem + ".usda"))
     return out
 
 

@@ -4,6 +4,7 @@ operators with their defaults, objects, attributes, materials, statistics, rerun
 import glob
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -237,7 +238,15 @@ def test_cli_and_exports_round_trip(ajar, addon, tmp_path):
         seen[pid] = (int(vals["_REGION_A"][0]), int(vals["_REGION_B"][0]))
         assert name.startswith(f"Portal {seen[pid][0]}-{seen[pid][1]}")
     assert seen == portals
-    assert (out / "portals.usdc").stat().st_size > 0
+    usd = {}
+    for chunk in (out / "portals.usda").read_text().split('def Mesh "')[1:]:
+        name = chunk.split('"', 1)[0]
+        pid = int(re.search(r"int\[\] primvars:portal_id = \[(\d+)", chunk).group(1))
+        a = int(re.search(r"int\[\] primvars:region_a = \[(\d+)", chunk).group(1))
+        b = int(re.search(r"int\[\] primvars:region_b = \[(\d+)", chunk).group(1))
+        assert name.startswith(f"Portal_{a}_{b}")
+        usd[pid] = (a, b)
+    assert usd == portals
     # failure: non-zero exit, scene untouched
     bpy.ops.wm.read_homefile(use_empty=True)
     assert cli.main(["extract", "--out", str(tmp_path / "x")]) == 1
