@@ -95,6 +95,9 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
     def invoke(self, context, event):
         if bpy.app.background or context.window is None:
             return self.execute(context)
+        if context.window_manager.openportals_stage:
+            self.report({"WARNING"}, "OpenPortals: an extraction is already running (Esc cancels it)")
+            return {"CANCELLED"}
         try:
             settings, v, t, bounds, info = prepare(context)
         except run.OpenPortalsError as exc:
@@ -104,6 +107,7 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
         self._key = _key(settings, v, t, bounds, info)
         self._job = run.Job(v, t, settings, bounds, info["seeds"])
         wm = context.window_manager
+        wm.openportals_stage = "start"
         self._timer = wm.event_timer_add(0.1, window=context.window)
         wm.progress_begin(0, 100)
         wm.modal_handler_add(self)
