@@ -31,8 +31,8 @@ def test_label_slice_draws_portals_between_regions():
     assert not (bare == 255).all(axis=2).any()
 
 
-def test_demo_writes_results_and_a_picture(tmp_path):
-    from tools import demo
+def test_core_demo_writes_results_and_a_picture(tmp_path):
+    from tools import core_demo as demo
 
     s = demo.run(tmp_path)
     data = json.loads((tmp_path / "analysis.json").read_text())
