@@ -8,7 +8,8 @@
 #
 # The root lives at ${OPENPORTALS_BLENDER_ROOT:-/var/cache/openportals/trixie}, so it survives
 # between runs on one machine; a missing or half-built root is (re)built. Needs root (chroot,
-# mount) and the network to Debian's archive. The mirror is the one the host's apt already uses.
+# mount) and the network to Debian's archive. The mirror is the one the host's apt already uses
+# (or OPENPORTALS_DEBIAN_MIRROR).
 #
 # `exec` runs CMD in a private mount namespace (unshare -m): /proc, /dev, /sys, /tmp, the repo
 # and every directory in OPENPORTALS_BLENDER_BINDS (colon-separated) are bound at the same paths
@@ -89,7 +90,7 @@ build() {
     host_tool debootstrap debootstrap
     host_tool unshare util-linux
     local mirror t0 t1 tmp
-    mirror="$(host_mirror)"
+    mirror="${OPENPORTALS_DEBIAN_MIRROR:-$(host_mirror)}"
     t0=$(date +%s)
     mkdir -p "$(dirname "$ROOT")"
     if [ ! -f "$ROOT/.openportals-base" ]; then

@@ -1,0 +1,160 @@
+"""Run inside an interactive Blender under Xvfb: drive the OpenPortals UI, grab the screen, quit.
+
+    xvfb-run -a -s "-screen 0 1280x800x24" blender SCENE.blend --python gui_smoke.py -- OUT_DIR
+
+Enables the add-on, opens the 3D viewport's sidebar on the OpenPortals tab, runs the extract
+operator, waits until it has finished, grabs the X root window (xwd | xwdtopnm | pnmtopng) to
+OUT_DIR/screenshot.png, falls back to Blender's own screen.screenshot if that fails, writes
+OUT_DIR/gui_report.json and quits. Everything is driven from timers, as a user's clicks would be
+handled by the running event loop. Exits non-zero (via the report) on any failure; a watchdog
+quits Blender if a step hangs.
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+import traceback
+
+import addon_utils
+import bpy
+
+OUT = sys.argv[sys.argv.index("--") + 1]
+MODULE = os.environ.get("OPENPORTALS_MODULE", "bl_ext.user_default.openportals")
+OPERATOR = os.environ.get("OPENPORTALS_OPERATOR", "openportals.extract")
+TAB = os.environ.get("OPENPORTALS_TAB", "OpenPortals")
+TIMEOUT = float(os.environ.get("OPENPORTALS_GUI_TIMEOUT", "150"))
+os.makedirs(OUT, exist_ok=True)
+
+report = {"module": MODULE, "operator": OPERATOR, "steps": [], "ok": False}
+t_start = time.monotonic()
+
+
+def log(msg):
+    report["steps"].append(f"{time.monotonic() - t_start:6.1f}s {msg}")
+    print("gui_smoke:", msg, flush=True)
+
+
+def finish(ok, error=None):
+    report["ok"] = ok
+    if error:
+        report["error"] = error
+        log("ERROR " + error)
+    with open(os.path.join(OUT, "gui_report.json"), "w") as f:
+        json.dump(report, f, indent=1)
+    bpy.ops.wm.quit_blender()
+
+
+def view3d():
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                regions = {r.type: r for r in area.regions}
+                return window, area, regions["WINDOW"], regions["UI"]
+    return None
+
+
+def redraw():
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            area.tag_redraw()
+
+
+def grab(path):
+    """X root-window grab; Blender's own screenshot if the X tools fail."""
+    display = os.environ.get("DISPLAY", "")
+    try:
+        xwd = subprocess.run(["xwd", "-root", "-silent", "-display", display], capture_output=True, check=True, timeout=30)
+        pnm = subprocess.run(["xwdtopnm"], input=xwd.stdout, capture_output=True, check=True, timeout=30)
+        png = subprocess.run(["pnmtopng"], input=pnm.stdout, capture_output=True, check=True, timeout=30)
+        with open(path, "wb") as f:
+            f.write(png.stdout)
+        return "xwd -root"
+    except Exception as exc:  # noqa: BLE001 - report and fall back
+        log(f"xwd grab failed ({exc!r}); using bpy.ops.screen.screenshot")
+        window, area, region, _ = view3d()
+        with bpy.context.temp_override(window=window):
+            bpy.ops.screen.screenshot(filepath=path)
+        return "bpy.ops.screen.screenshot"
+
+
+state = {"step": 0, "t": time.monotonic(), "operator_started": None}
+
+
+def done_extracting(scene):
+    """The operator has finished: not running modally any more and it left results behind."""
+    wm = bpy.context.window_manager
+    if any(op.bl_idname.lower().replace("_ot_", ".") == OPERATOR for op in getattr(wm, "operators", [])):
+        return True
+    return False
+
+
+def step():
+    try:
+        s = state["step"]
+        if time.monotonic() - t_start > TIMEOUT:
+            finish(False, f"timed out at step {s} after {TIMEOUT:.0f} s")
+            return None
+        if s == 0:  # the window exists and has drawn once
+            if view3d() is None:
+                return 0.5
+            log(f"window up, {len(bpy.data.objects)} objects in {bpy.data.filepath!r}")
+            log(f"GPU backend {bpy.context.preferences.system.gpu_backend}; "
+                f"renderer {__import__('gpu').platform.renderer_get()}")
+            addon_utils.enable(MODULE, default_set=True, handle_error=lambda exc: log(f"enable failed: {exc!r}"))
+            if MODULE not in bpy.context.preferences.addons:
+                finish(False, f"add-on {MODULE} did not enable")
+                return None
+            log(f"enabled {MODULE}")
+            window, area, region, ui = view3d()
+            area.spaces.active.show_region_ui = True
+            redraw()
+            state["step"] = 1
+            return 1.0
+        if s == 1:  # sidebar open: choose the OpenPortals tab (categories exist only after a draw)
+            window, area, region, ui = view3d()
+            try:
+                ui.active_panel_category = TAB
+            except TypeError as exc:
+                log(f"tab {TAB!r} not available yet ({exc})")
+                redraw()
+                return 0.5
+            log(f"sidebar on tab {ui.active_panel_category!r}")
+            state["step"] = 2
+            redraw()
+            return 0.5
+        if s == 2:  # run the operator the way the panel's button would
+            window, area, region, ui = view3d()
+            module, name = OPERATOR.split(".")
+            op = getattr(getattr(bpy.ops, module), name)
+            with bpy.context.temp_override(window=window, area=area, region=region):
+                result = op("INVOKE_DEFAULT")
+            log(f"{OPERATOR} returned {sorted(result)}")
+            report["operator_result"] = sorted(result)
+            if "CANCELLED" in result:
+                finish(False, f"{OPERATOR} was cancelled")
+                return None
+            state["step"] = 3
+            state["operator_started"] = time.monotonic()
+            return 0.5
+        if s == 3:  # wait for it: a modal operator finishes when it leaves the window's handlers
+            if "RUNNING_MODAL" in report["operator_result"] and not done_extracting(bpy.context.scene):
+                redraw()
+                return 0.5
+            log(f"{OPERATOR} done after {time.monotonic() - state['operator_started']:.1f} s")
+            report["scene_props"] = {k: str(v)[:200] for k, v in bpy.context.scene.items()}
+            redraw()
+            state["step"] = 4
+            return 2.0  # let the panel show the result
+        if s == 4:
+            path = os.path.join(OUT, "screenshot.png")
+            report["grab"] = grab(path)
+            log(f"screenshot via {report['grab']} -> {path}")
+            finish(True)
+            return None
+    except Exception:  # noqa: BLE001 - any failure ends the run with a report
+        finish(False, traceback.format_exc())
+        return None
+
+
+bpy.app.timers.register(step, first_interval=1.0)
