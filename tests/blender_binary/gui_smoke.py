@@ -4,7 +4,8 @@
 
 Enables the add-on, opens the 3D viewport's sidebar on the OpenPortals tab, runs the extract
 operator, waits until it has finished, grabs the X root window (xwd | xwdtopnm | pnmtopng) to
-OUT_DIR/screenshot.png, falls back to Blender's own screen.screenshot if that fails, writes
+OUT_DIR/screenshot.png (the scene seen from above, the objects in OPENPORTALS_GUI_HIDE hidden,
+default "Ceiling"), falls back to Blender's own screen.screenshot if that fails, writes
 OUT_DIR/gui_report.json and quits. Everything is driven from timers, as a user's clicks would be
 handled by the running event loop. Exits non-zero (via the report) on any failure; a watchdog
 quits Blender if a step hangs.
@@ -24,6 +25,7 @@ MODULE = os.environ.get("OPENPORTALS_MODULE", "bl_ext.user_default.openportals")
 OPERATOR = os.environ.get("OPENPORTALS_OPERATOR", "openportals.extract")
 TAB = os.environ.get("OPENPORTALS_TAB", "OpenPortals")
 TIMEOUT = float(os.environ.get("OPENPORTALS_GUI_TIMEOUT", "150"))
+HIDE = set(filter(None, os.environ.get("OPENPORTALS_GUI_HIDE", "Ceiling").split(",")))
 os.makedirs(OUT, exist_ok=True)
 
 report = {"module": MODULE, "operator": OPERATOR, "steps": [], "ok": False}
@@ -81,12 +83,37 @@ def grab(path):
 state = {"step": 0, "t": time.monotonic(), "operator_started": None}
 
 
-def done_extracting(scene):
-    """The operator has finished: not running modally any more and it left results behind."""
-    wm = bpy.context.window_manager
-    if any(op.bl_idname.lower().replace("_ot_", ".") == OPERATOR for op in getattr(wm, "operators", [])):
-        return True
+def operator_running():
+    """Is the extract operator still running modally in some window?"""
+    for window in bpy.context.window_manager.windows:
+        for op in getattr(window, "modal_operators", ()):
+            if op.bl_idname.lower().replace("_ot_", ".") == OPERATOR:
+                return True
     return False
+
+
+def frame_scene(area):
+    """Look at the meshes from above at an angle, with the ceiling-like objects hidden."""
+    import math
+
+    from mathutils import Euler, Vector
+
+    for ob in bpy.context.scene.objects:
+        if ob.name in HIDE:
+            ob.hide_set(True)
+    pts = [ob.matrix_world @ Vector(c) for ob in bpy.context.scene.objects
+           if ob.type == "MESH" and ob.visible_get() for c in ob.bound_box]
+    if not pts:
+        return
+    lo = Vector([min(p[i] for p in pts) for i in range(3)])
+    hi = Vector([max(p[i] for p in pts) for i in range(3)])
+    r3d = area.spaces.active.region_3d
+    r3d.view_perspective = "PERSP"
+    r3d.view_rotation = Euler((math.radians(45), 0, math.radians(20))).to_quaternion()
+    # Centre a little to the right so the scene sits left of the open sidebar.
+    right = r3d.view_rotation @ Vector((1.0, 0.0, 0.0))
+    r3d.view_location = (lo + hi) / 2 + right * (hi - lo).length * 0.18
+    r3d.view_distance = (hi - lo).length * 1.35
 
 
 def step():
@@ -108,6 +135,7 @@ def step():
             log(f"enabled {MODULE}")
             window, area, region, ui = view3d()
             area.spaces.active.show_region_ui = True
+            frame_scene(area)
             redraw()
             state["step"] = 1
             return 1.0
@@ -137,8 +165,8 @@ def step():
             state["step"] = 3
             state["operator_started"] = time.monotonic()
             return 0.5
-        if s == 3:  # wait for it: a modal operator finishes when it leaves the window's handlers
-            if "RUNNING_MODAL" in report["operator_result"] and not done_extracting(bpy.context.scene):
+        if s == 3:  # wait for it: a modal operator has finished when it leaves the windows' handlers
+            if operator_running():
                 redraw()
                 return 0.5
             log(f"{OPERATOR} done after {time.monotonic() - state['operator_started']:.1f} s")
