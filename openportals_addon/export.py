@@ -3,6 +3,7 @@ exporters, applied to the portal objects of the OpenPortals collection)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 import bpy
@@ -17,6 +18,16 @@ def _portal_objects():
     return [] if coll is None else [o for o in coll.objects if o.get("openportals") == "portal"]
 
 
+def _exporter_context():
+    """Blender's exporters read the screen context (glTF: ``context.active_object``), which a
+    command-line command (``blender -b scene.blend -c openportals ...``) runs without: there
+    ``context.window`` is None. Lend them the file's first window when there is one."""
+    wm = bpy.context.window_manager
+    if bpy.context.window is None and wm is not None and len(wm.windows):
+        return bpy.context.temp_override(window=wm.windows[0])
+    return contextlib.nullcontext()
+
+
 def _with_selection(scene, obs, fn):
     """Run ``fn`` with exactly ``obs`` selected in the scene's first view layer, then restore."""
     vl = bpy.context.view_layer if bpy.context.scene == scene else scene.view_layers[0]
@@ -27,7 +38,8 @@ def _with_selection(scene, obs, fn):
             o.select_set(False, view_layer=vl)
         for o in obs:
             o.select_set(True, view_layer=vl)
-        return fn()
+        with _exporter_context():
+            return fn()
     finally:
         for o in obs:
             o.select_set(False, view_layer=vl)
