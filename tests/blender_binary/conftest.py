@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -118,11 +119,26 @@ def extension_zip(blender_root, tmp_path_factory, clean_user) -> Path:
 
 
 @pytest.fixture(scope="session")
-def installed_user(blender_root, extension_zip, tmp_path_factory) -> Path:
-    """A user-resources dir with the built zip installed and enabled (install-file -e)."""
+def shipping_zip(tmp_path_factory) -> Path:
+    """The zip users get for linux-x64: tools/build_extension.py, with the CPython 3.11 and 3.13
+    wheels of the compiled dependencies (Debian's Blender 4.3 runs Python 3.13)."""
+    out = tmp_path_factory.mktemp("dist_shipping")
+    script = EXTENSION_SOURCE / "tools" / "build_extension.py"
+    if not script.is_file():
+        pytest.fail(f"no {script}: the shipping zip cannot be built")
+    proc = subprocess.run([sys.executable, str(script), "--out", str(out), "--platforms", "linux-x64"],
+                          capture_output=True, text=True, timeout=600, cwd=EXTENSION_SOURCE, stdin=subprocess.DEVNULL)
+    zips = sorted(out.glob(f"{EXTENSION_ID}-*linux_x64.zip"))
+    assert proc.returncode == 0 and len(zips) == 1, f"exit {proc.returncode}\n{proc.stdout}\n{proc.stderr}"
+    return zips[0]
+
+
+@pytest.fixture(scope="session")
+def installed_user(blender_root, shipping_zip, tmp_path_factory) -> Path:
+    """A user-resources dir with the shipping zip installed and enabled (install-file -e)."""
     user = tmp_path_factory.mktemp("user_installed")
     proc = blender_root.blender("-b", "--command", "extension", "install-file", "-r", "user_default", "-e",
-                                extension_zip, user_resources=user, timeout=180)
+                                shipping_zip, user_resources=user, timeout=180)
     assert f'Installed "{EXTENSION_ID}"' in proc.stdout + proc.stderr, proc.stdout + proc.stderr
     return user
 

@@ -1,7 +1,8 @@
 """Checks only a real Blender binary can do: Debian trixie's Blender 4.3 in a chroot (see conftest).
 
 The add-on's contract checked here: the repo root is an extension (blender_manifest.toml, id
-`openportals`) that `blender --command extension build/validate` accept; installed with
+`openportals`) that `blender --command extension build/validate` accept; the shipping zip from
+tools/build_extension.py (linux-x64, with its wheels) validates; installed with
 `extension install-file -r user_default -e` it enables as bl_ext.user_default.openportals,
 registers the CLI command `openportals` (`blender -b scene.blend -c openportals extract
 --resolution 128 --out DIR` writes a JSON with `regions` and `portals`), and its UI is a
@@ -63,6 +64,16 @@ def test_built_zip_is_a_clean_extension(blender_root, extension_zip, clean_user)
     for bad in (".venv/", ".venv-np2/", ".git/", "tests/", "__pycache__/", ".pytest_cache/", "out/", "dist/"):
         assert not any(n.startswith(bad) or f"/{bad}" in n for n in names), (bad, [n for n in names if bad in n][:5])
     assert extension_zip.stat().st_size < 20 * 2**20, f"{extension_zip} is {extension_zip.stat().st_size} bytes"
+
+
+def test_shipping_zip_validates(blender_root, shipping_zip, clean_user):
+    """tools/build_extension.py's linux-x64 zip passes the real validator and carries cp313 wheels."""
+    proc = blender_root.blender("-b", "--factory-startup", "--command", "extension", "validate", shipping_zip,
+                                user_resources=clean_user)
+    assert "Success" in proc.stdout, proc.stdout + proc.stderr
+    with zipfile.ZipFile(shipping_zip) as zf:
+        wheels = [n for n in zf.namelist() if n.endswith(".whl")]
+    assert any("-cp313-" in w for w in wheels), wheels
 
 
 def test_installs_enables_and_registers_cli(blender_root, installed_user):
