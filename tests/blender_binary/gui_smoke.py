@@ -153,6 +153,7 @@ def step():
             return 0.5
         if s == 2:  # run the operator the way the panel's button would
             window, area, region, ui = view3d()
+            report["objects_before"] = len(bpy.data.objects)
             module, name = OPERATOR.split(".")
             op = getattr(getattr(bpy.ops, module), name)
             with bpy.context.temp_override(window=window, area=area, region=region):
@@ -170,7 +171,8 @@ def step():
                 redraw()
                 return 0.5
             log(f"{OPERATOR} done after {time.monotonic() - state['operator_started']:.1f} s")
-            report["scene_props"] = {k: str(v)[:200] for k, v in bpy.context.scene.items()}
+            report["objects_after"] = len(bpy.data.objects)
+            log(f"objects: {report['objects_before']} before, {report['objects_after']} after")
             redraw()
             state["step"] = 4
             return 2.0  # let the panel show the result

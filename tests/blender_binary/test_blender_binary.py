@@ -148,6 +148,7 @@ def test_gui_under_xvfb(blender_root, installed_user, two_rooms_blend, tmp_path)
     report = json.loads(report_path.read_text())
     assert report["ok"], json.dumps(report, indent=1) + "\n" + proc.stdout[-4000:] + proc.stderr[-4000:]
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
+    assert report["objects_after"] > report["objects_before"], f"the extract operator made no objects: {report}"
     png = out / "screenshot.png"
     assert png.is_file() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     stats = _png_stats(blender_root, png, installed_user)
