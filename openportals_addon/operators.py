@@ -2,10 +2,7 @@
 Launch Ray Bundle, Export. Thin: gather from Blender, call :mod:`.run`, make data with
 :mod:`.objects`."""
 
-from __future__ import annotations
-
 import json
-import threading
 import time
 
 import bpy
@@ -29,7 +26,14 @@ def prepare(context, scene=None):
     settings = props.to_settings()
     v, t, info = scene_mod.gather(context, scene, settings=props)
     bounds = scene_mod.bounds_of(props)
+    info["seeds"] = scene_mod.seeds_of(scene, props, scene.view_layers[0] if context is None else context.view_layer)
     return settings, v, t, bounds, info
+
+
+def _key(settings, v, t, bounds, info):
+    seeds = info.get("seeds")
+    return scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds)),
+                                        None if seeds is None else seeds.tolist()))
 
 
 def finish(scene, extraction, info, key):
@@ -50,8 +54,8 @@ def extract_scene(context, scene=None, progress=None):
     :class:`run.Extraction`. Raises :class:`run.OpenPortalsError` on bad input."""
     scene = scene or context.scene
     settings, v, t, bounds, info = prepare(context, scene)
-    ex = run.extract(v, t, settings, bounds, progress=progress)
-    finish(scene, ex, info, scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds)))))
+    ex = run.extract(v, t, settings, bounds, progress=progress, seeds=info["seeds"])
+    finish(scene, ex, info, _key(settings, v, t, bounds, info))
     return ex
 
 
@@ -69,8 +73,7 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     _timer = None
-    _thread = None
-    _state = None
+    _job = None
 
     @classmethod
     def poll(cls, context):
@@ -98,21 +101,8 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         self._info = info
-        self._key = scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds))))
-        state = self._state = {"stage": "start", "frac": 0.0, "cancel": False, "result": None, "error": None}
-
-        def work():
-            try:
-                state["result"] = run.extract(
-                    v, t, settings, bounds, cancelled=lambda: state["cancel"],
-                    progress=lambda s, f: state.update(stage=s, frac=f))
-            except run.Cancelled:
-                pass
-            except Exception as exc:  # reported on the main thread
-                state["error"] = exc
-
-        self._thread = threading.Thread(target=work, name="openportals-extract", daemon=True)
-        self._thread.start()
+        self._key = _key(settings, v, t, bounds, info)
+        self._job = run.Job(v, t, settings, bounds, info["seeds"])
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
         wm.progress_begin(0, 100)
@@ -125,38 +115,43 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
         wm.progress_end()
         wm.openportals_progress = 0.0
         wm.openportals_stage = ""
-        context.workspace.status_text_set(None)
-        for area in context.screen.areas:
-            area.tag_redraw()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        self._redraw(context)
+
+    @staticmethod
+    def _redraw(context):
+        for area in (context.screen.areas if context.screen is not None else ()):
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
 
     def modal(self, context, event):
-        state = self._state
+        job = self._job
         if event.type == "ESC":
-            state["cancel"] = True
+            job.cancel()
             self._end(context)
             self.report({"WARNING"}, "OpenPortals: cancelled, scene unchanged")
             return {"CANCELLED"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
         wm = context.window_manager
-        pct = 100.0 * state["frac"]
+        pct = 100.0 * job.fraction
         wm.progress_update(int(pct))
         wm.openportals_progress = pct
-        wm.openportals_stage = state["stage"]
-        context.workspace.status_text_set(f"OpenPortals: {state['stage']} ({pct:.0f}%), Esc to cancel")
-        for area in context.screen.areas:
-            if area.type == "VIEW_3D":
-                area.tag_redraw()
-        if self._thread.is_alive():
+        wm.openportals_stage = job.stage
+        if context.workspace is not None:
+            context.workspace.status_text_set(f"OpenPortals: {job.stage} ({pct:.0f}%), Esc to cancel")
+        self._redraw(context)
+        if not job.done:
             return {"RUNNING_MODAL"}
         self._end(context)
-        if state["error"] is not None:
-            exc = state["error"]
+        if job.error is not None:
+            exc = job.error
             msg = str(exc) if isinstance(exc, run.OpenPortalsError) else f"OpenPortals failed: {type(exc).__name__}: {exc}"
             self.report({"ERROR"}, msg)
             return {"CANCELLED"}
         try:
-            stats = finish(context.scene, state["result"], self._info, self._key)
+            stats = finish(context.scene, job.result, self._info, self._key)
         except Exception as exc:
             self.report({"ERROR"}, f"OpenPortals failed making objects: {exc}")
             return {"CANCELLED"}
@@ -187,23 +182,27 @@ def _bvh_tracer(v, t):
 
 
 def ray_origin(context, props):
+    """World origin and Z axis (the hemisphere's normal) of the ray bundle."""
     if props.ray_origin == "CURSOR":
-        return np.array(context.scene.cursor.location, np.float64)
-    ob = context.active_object
-    if ob is None:
-        raise run.OpenPortalsError("Origin is Active Object but no object is active")
-    return np.array(ob.matrix_world.translation, np.float64)
+        m = context.scene.cursor.matrix
+    else:
+        ob = context.active_object
+        if ob is None:
+            raise run.OpenPortalsError("Origin is Active Object but no object is active")
+        m = ob.matrix_world
+    m = np.array(m, np.float64)
+    return m[:3, 3].copy(), m[:3, 2] / max(np.linalg.norm(m[:3, 2]), 1e-12)
 
 
 def get_extraction(context, scene):
     """The scene's current extraction: the cached one if the geometry and settings did not
     change, else a fresh one computed without touching the scene."""
     settings, v, t, bounds, info = prepare(context, scene)
-    key = scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds))))
+    key = _key(settings, v, t, bounds, info)
     cached = _CACHE.get(scene.name)
     if cached is not None and cached[0] == key:
         return cached[1], v, t
-    ex = run.extract(v, t, settings, bounds)
+    ex = run.extract(v, t, settings, bounds, seeds=info["seeds"])
     _CACHE[scene.name] = (key, ex)
     return ex, v, t
 
@@ -213,8 +212,8 @@ def launch_ray_bundle(context, scene=None):
     scene = scene or context.scene
     props = scene.openportals
     ex, v, t = get_extraction(context, scene)
-    origin = ray_origin(context, props)
-    o, d = rays.sample(ex, origin, int(props.ray_count), props.ray_strategy.lower(), int(props.ray_seed))
+    origin, normal = ray_origin(context, props)
+    o, d = rays.sample(ex, origin, int(props.ray_count), props.ray_strategy.lower(), int(props.ray_seed), normal)
     v2, t2 = run.clean_triangles(v, t)
     tracer = rays.make_tracer(v2, t2, fallback=_bvh_tracer)
     hit = tracer.first_hit(o, d)

@@ -1,7 +1,5 @@
 """The sidebar panels (View3D > Sidebar > OpenPortals): settings, run, statistics, diagnostics."""
 
-from __future__ import annotations
-
 import bpy
 
 from . import rays
@@ -28,6 +26,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
         col.prop(p, "border")
         col.prop(p, "labeling")
         col.prop(p, "fill")
+        col.prop(p, "reachable")
         col.prop(p, "source")
         if p.source == "COLLECTION":
             col.prop(p, "collection")
@@ -52,7 +51,8 @@ class OPENPORTALS_PT_stats(_Base, bpy.types.Panel):
         sh = s["shape"]
         col.label(text=f"Grid {sh[0]} x {sh[1]} x {sh[2]}, voxel {s['voxel_size']:.4g}")
         col.label(text=f"{s['regions']} regions, {s['portals']} portals ({s['portal_polygons']} polygons)")
-        col.label(text=f"Memory ~{s['memory_mb']:.0f} MB, {s['triangles']} triangles")
+        col.label(text=f"Memory: peak ~{s['memory_mb']:.0f} MB, kept {s.get('result_mb', 0):.0f} MB")
+        col.label(text=f"{s['triangles']} triangles of {s.get('objects', 0)} objects")
         col.label(text=f"Total {s['seconds']['total']:.2f} s")
         col.prop(p, "show_stages")
         if p.show_stages:
@@ -87,14 +87,29 @@ class OPENPORTALS_PT_diagnostics(_Base, bpy.types.Panel):
                 box.label(text=f"  reach region {lab}: {n}")
 
 
+def _menu_object(self, context):
+    # Menu search (F3) finds operators that are in a menu.
+    self.layout.separator()
+    self.layout.operator("openportals.extract", icon="VIEW_PERSPECTIVE")
+    self.layout.operator("openportals.ray_bundle", icon="LIGHT_SUN")
+
+
+def _menu_export(self, context):
+    self.layout.operator("openportals.export", text="OpenPortals Portals (.ply, .json, .gltf)")
+
+
 classes = (OPENPORTALS_PT_main, OPENPORTALS_PT_stats, OPENPORTALS_PT_diagnostics)
 
 
 def register():
     for c in classes:
         bpy.utils.register_class(c)
+    bpy.types.VIEW3D_MT_object.append(_menu_object)
+    bpy.types.TOPBAR_MT_file_export.append(_menu_export)
 
 
 def unregister():
+    bpy.types.TOPBAR_MT_file_export.remove(_menu_export)
+    bpy.types.VIEW3D_MT_object.remove(_menu_object)
     for c in reversed(classes):
         bpy.utils.unregister_class(c)

@@ -1,7 +1,5 @@
 """The scene's OpenPortals settings (one PropertyGroup that flows down the whole run)."""
 
-from __future__ import annotations
-
 import json
 
 import bpy
@@ -32,6 +30,12 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                ("SOLID", "Solid", "Outside the grid is scene: closes open scenes")])
     fill: BoolProperty(name="Fill Solids", default=False,
                        description="Treat meshes as closed solids: their inside is scene too")
+    reachable: EnumProperty(
+        name="Empty Space", default="ALL",
+        items=[("ALL", "All", "Every empty voxel (the paper)"),
+               ("CURSOR", "Reachable from Cursor", "Only empty space 6-connected to the 3D cursor"),
+               ("CAMERA_LIGHTS", "Reachable from Camera/Lights",
+                "Only empty space 6-connected to the scene camera or a visible light")])
     labeling: EnumProperty(
         name="Labeling", default="FOREST",
         items=[("FOREST", "Opening Forest", "Regions grown from the opening forest (Definition 9)"),
@@ -50,7 +54,9 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                ("OBJECT", "Active Object", "Rays start at the active (selected) object")])
     ray_strategy: EnumProperty(
         name="Strategy", default="LOCAL",
-        items=[("LOCAL", "Local", "Uniform directions on the sphere around the origin"),
+        items=[("LOCAL", "Local Sphere", "Uniform directions on the sphere around the origin"),
+               ("HEMISPHERE", "Local Hemisphere",
+                "Uniform directions on the hemisphere around the origin's Z axis (cursor or object rotation)"),
                ("PORTAL", "Portals", "Through the portals of the origin's region, area-weighted")])
     ray_count: IntProperty(name="Rays", default=128, min=1, max=100000)
     ray_seed: IntProperty(name="Seed", default=0, min=0)

@@ -8,6 +8,7 @@ made elsewhere (:mod:`.objects`), from the :class:`Extraction` this returns.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass, field, replace
 
@@ -25,7 +26,6 @@ STAGES = ("voxelize", "analyze", "polygons")
 
 class OpenPortalsError(Exception):
     """A problem with the user's input, worded for the Blender info area."""
-
 
 class Cancelled(Exception):
     """The user cancelled the run."""
@@ -169,15 +169,26 @@ def voxelize(vertices, triangles, settings: Settings, bounds=None) -> Grid:
     return Grid(np.asarray(g.solid, bool), np.asarray(g.origin, np.float64), float(g.voxel_size))
 
 
-def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=None):
+def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=None, seeds=None):
     """The extraction as a generator: yields ``(stage, fraction_done)`` before each stage and
-    returns the :class:`Extraction` (``StopIteration.value``). Stop iterating to cancel."""
+    returns the :class:`Extraction` (``StopIteration.value``). Stop iterating to cancel.
+
+    seeds : optional (k, 3) world points; when given, empty space no seed reaches (sealed
+    cavities, the inside of closed objects, the outside of a closed building) becomes scene
+    (:func:`core.keep_reachable`) before the analysis.
+    """
     t0 = time.perf_counter()
     seconds = {}
     yield "voxelize", 0.0
     t = time.perf_counter()
     v, tri = clean_triangles(vertices, triangles)
     grid = voxelize(v, tri, settings, bounds)
+    if seeds is not None and len(seeds):
+        try:
+            solid = core.keep_reachable(grid.solid, grid.to_voxel(np.asarray(seeds, np.float64).reshape(-1, 3)))
+        except ValueError as exc:
+            raise OpenPortalsError(f"Reachable space: {exc}") from exc
+        grid = Grid(solid, grid.origin, grid.voxel_size)
     seconds["voxelize"] = time.perf_counter() - t
     if not grid.solid.any():
         raise OpenPortalsError("No scene voxel: the geometry lies outside the bounds")
@@ -214,9 +225,12 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
         "portal_polygons": len(pp),
         "overlay_polygons": len(op),
         "memory_mb": round(grid.solid.size * BYTES_PER_VOXEL / 2**20, 1),
+        "result_mb": round(sum(a.nbytes for a in (grid.solid, res.distance, res.opening, res.forest,
+                                                  res.opening_labels, res.region_roots, res.labels)) / 2**20, 1),
         "seconds": {k: round(x, 4) for k, x in seconds.items()},
         "triangles": int(len(tri)),
         "fill": settings.fill,
+        "reachable_from": 0 if seeds is None else int(len(seeds)),
         "labeling": settings.labeling,
         "border": settings.border,
     }
@@ -224,13 +238,13 @@ def extract_stages(vertices, triangles, settings: Settings = Settings(), bounds=
 
 
 def extract(vertices, triangles, settings: Settings = Settings(), bounds=None, progress=None,
-            cancelled=None) -> Extraction:
+            cancelled=None, seeds=None) -> Extraction:
     """Run :func:`extract_stages` to the end.
 
     progress : optional callable ``(stage, fraction)``; cancelled : optional callable returning
     True to stop (checked between stages; raises :class:`Cancelled`).
     """
-    gen = extract_stages(vertices, triangles, settings, bounds)
+    gen = extract_stages(vertices, triangles, settings, bounds, seeds)
     try:
         while True:
             stage, frac = next(gen)
@@ -241,6 +255,46 @@ def extract(vertices, triangles, settings: Settings = Settings(), bounds=None, p
                 progress(stage, frac)
     except StopIteration as stop:
         return stop.value
+
+
+class Job:
+    """:func:`extract` in a worker thread, for the modal operator: poll it from a timer,
+    cancel it between stages. The thread never touches Blender data."""
+
+    def __init__(self, vertices, triangles, settings: Settings = Settings(), bounds=None, seeds=None):
+        self.stage, self.fraction = "start", 0.0
+        self.result, self.error = None, None
+        self._cancel = False
+        self._thread = threading.Thread(target=self._work, name="openportals-extract", daemon=True,
+                                        args=(vertices, triangles, settings, bounds, seeds))
+        self._thread.start()
+
+    def _work(self, v, t, settings, bounds, seeds):
+        try:
+            result = extract(v, t, settings, bounds, progress=self._progress,
+                             cancelled=lambda: self._cancel, seeds=seeds)
+            if not self._cancel:
+                self.result = result
+        except Cancelled:
+            pass
+        except Exception as exc:  # noqa: BLE001 - handed to the main thread, reported there
+            self.error = exc
+
+    def _progress(self, stage, fraction):
+        self.stage, self.fraction = stage, fraction
+
+    @property
+    def done(self) -> bool:
+        return not self._thread.is_alive()
+
+    def cancel(self):
+        """Stop at the next stage boundary; the result, if any, is dropped."""
+        self._cancel = True
+        self.result = None
+
+    def wait(self, timeout=None):
+        self._thread.join(timeout)
+        return self.done
 
 
 def with_overrides(settings: Settings, **kw) -> Settings:
