@@ -95,7 +95,11 @@ build() {
     mkdir -p "$(dirname "$ROOT")"
     if [ ! -f "$ROOT/.openportals-base" ]; then
         tmp="$ROOT.partial"
-        safe_rm "$tmp"; safe_rm "$ROOT"
+        # $ROOT appears only complete (renamed from .partial); anything else there is not ours.
+        if [ -e "$ROOT" ] && [ -n "$(ls -A "$ROOT" 2>/dev/null)" ]; then
+            die "$ROOT exists but is not a root made by this script (no .openportals-base); remove it or set OPENPORTALS_BLENDER_ROOT"
+        fi
+        safe_rm "$tmp"; rmdir "$ROOT" 2>/dev/null || true
         log "debootstrap --variant=minbase $SUITE $tmp $mirror"
         debootstrap --variant=minbase "$SUITE" "$tmp" "$mirror" >"$(dirname "$ROOT")/debootstrap.log" 2>&1 \
             || { tail -n 20 "$(dirname "$ROOT")/debootstrap.log" >&2
