@@ -243,14 +243,22 @@ def test_cli_and_exports_round_trip(ajar, addon, tmp_path):
     assert cli.main(["extract", "--out", str(tmp_path / "x")]) == 1
 
 
-def test_render_overlays(ajar, addon, tmp_path):
+@pytest.mark.parametrize("engine", ["CYCLES", "BLENDER_EEVEE"])
+def test_render_overlays_shows_region_colours(ajar, addon, tmp_path, engine):
     bpy = ajar
     cli = addon.openportals_addon.cli
     ex, _ = cli.extract(str(tmp_path), formats=("json",), resolution=24)
     before = snapshot(bpy)
-    png = cli.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), samples=1, size=(64, 40))
-    assert os.path.getsize(png) > 0
-    assert snapshot(bpy) == before
+    png = cli.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), engine=engine, samples=2,
+                              size=(64, 40))
+    assert snapshot(bpy) == before and bpy.context.scene.render.engine != "OpenPortals"
+    img = bpy.data.images.load(png)
+    px = np.array(img.pixels[:]).reshape(-1, 4)[:, :3]
+    bpy.data.images.remove(img)
+    # several saturated region colours, not a grey material
+    sat = px.max(1) - px.min(1)
+    hues = {tuple(c) for c in np.round(px[sat > 0.15] * 4)}
+    assert (sat > 0.15).mean() > 0.3 and len(hues) >= 3
 
 
 @pytest.mark.skipif(SHARED_SCENES is None, reason="no shared scenes")
@@ -337,3 +345,16 @@ def test_in_menus_for_f3_search_and_unregister_cleanly(addon):
     addon.unregister()  # twice is harmless
     addon.register()
     assert hasattr(bpy.types.Scene, "openportals") and hasattr(bpy.types, "OPENPORTALS_OT_extract")
+
+
+def test_legacy_curve_rays_fallback(ajar, addon):
+    import importlib
+    objects = importlib.import_module(addon.__name__ + ".openportals_addon.objects")
+    bpy = ajar
+    o = np.zeros((5, 3))
+    d = np.tile([1.0, 0, 0], (5, 1))
+    ob = objects.build_rays(bpy.context.scene, o, d, np.ones(5), np.array([0, 1, 2, 1, 0]), 0.01, legacy=True)
+    assert ob.type == "CURVE" and len(ob.data.splines) == 5 and ob.data.bevel_depth > 0
+    assert [s.material_index for s in ob.data.splines] == [0, 1, 2, 1, 0]
+    ob2 = objects.build_rays(bpy.context.scene, o, d, np.ones(5), np.zeros(5, int), 0.01)
+    assert ob2.type == "CURVES" and ob2.name == "OpenPortals Rays" and len(bpy.data.curves) == 0
