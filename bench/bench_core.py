@@ -200,8 +200,9 @@ def _labels_from(forest, work, solid) -> dict:
     """What the core's labeling does with the paper's forest (same roots, other parents)."""
     import core
     opening = np.load(work / "core_O.npy")
+    distance = np.load(work / "core_D.npy")
     forest = np.array(forest)
-    rr = core.region_roots(opening, core.forest_roots(forest, solid))
+    rr = core.region_roots(opening, core.forest_roots(opening, distance))
     fl = core.forest_labeling(forest, rr, solid, opening)
     return {"regions": int(fl.labels.max()), "detached_parts": fl.detached_parts,
             "reassigned_voxels": fl.reassigned_voxels}

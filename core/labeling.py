@@ -112,13 +112,15 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
         deep = deep.astype(np.int32 if forest.size < 2**31 else np.int64)
         cur = parent[parent[deep]]
         todo = np.arange(deep.size)
-        while True:
+        for _ in range(int(opening.max()) + 1):  # a chain is at most that long
             lab = flat_roots[cur[todo]]
             definition[deep[todo]] = lab
             todo = todo[lab == 0]
             if not todo.size:
                 break
             cur[todo] = parent[cur[todo]]
+        else:
+            raise ValueError("forest is not an opening forest: some parent chains do not reach a root")
     definition = definition.reshape(forest.shape)
     labels, moved, parts = _connect(definition, roots_labels, opening)
     return ForestLabeling(labels=labels, definition_labels=definition,

@@ -17,9 +17,9 @@ import numpy as np
 from . import geometry
 from ._core import core
 
-#: Peak bytes per voxel of voxelization + :func:`core.analyze` (measured about 55 on
-#: NumPy 1.26 at 64³ and 128³ with tracemalloc; rounded up).
-BYTES_PER_VOXEL = 64
+#: Peak bytes per voxel of voxelization + :func:`core.analyze`: the core's measured figure
+#: (core/budget.py), so the add-on and the library refuse the same grids.
+BYTES_PER_VOXEL = core.budget.bytes_per_voxel()
 
 STAGES = ("voxelize", "analyze", "polygons")
 

@@ -121,3 +121,17 @@ def test_the_products_own_forest_can_detach_a_part_and_the_rule_reattaches_it():
     assert res.stats["detached_parts"] == 1 and res.stats["reassigned_voxels"] == 2
     for r in range(1, res.labels.max() + 1):
         assert oracles.is_6_connected(res.labels == r)
+
+
+def test_a_forest_whose_chains_never_reach_a_root_is_refused():
+    s = np.zeros((1, 1, 6), bool)
+    s[0, 0, 0] = True
+    d = core.chessboard_distance(s)
+    om = core.opening_forest(d).opening
+    rr = core.region_roots(om, core.forest_roots(om, d))
+    bad = np.arange(6, dtype=np.int64).reshape(1, 1, 6)
+    nonroot = np.flatnonzero((rr.reshape(-1) == 0) & ~s.reshape(-1))
+    assert nonroot.tolist() == [1, 2, 3, 4]  # D = 0..5, the ball of voxel 5 covers 1..5
+    bad.reshape(-1)[nonroot] = np.roll(nonroot, 1)  # a cycle among the non-roots
+    with pytest.raises(ValueError, match="not an opening forest"):
+        core.forest_labeling(bad, rr, s, om)
