@@ -18,7 +18,7 @@ class OpeningForest:
     ----------
     opening : (nx, ny, nz) unsigned integer array, voxels
         Ω∞(x): the radius of the largest maximal ball containing x; 0 on S.
-    forest : (nx, ny, nz) int64 array
+    forest : (nx, ny, nz) int32 array (int64 for grids of 2**31 voxels or more)
         Flat C-order index of the parent Ωf(x). ``forest[x] == x`` for roots
         (Ω∞(x) = D∞(x)) and for scene voxels.
     """
@@ -252,21 +252,22 @@ def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
     along z from (c0, c1, c2).
     """
     n0, n1, n2 = opening.shape
-    i1 = np.arange(n1, dtype=np.int64).reshape(1, n1, 1)
-    i2 = np.arange(n2, dtype=np.int64).reshape(1, 1, n2)
-    forest = src.pop(0).astype(np.int64)  # c0, natural layout (pass along x had x first)
+    idx = np.int32 if opening.size < 2**31 else np.int64
+    i1 = np.arange(n1, dtype=idx).reshape(1, n1, 1)
+    i2 = np.arange(n2, dtype=idx).reshape(1, 1, n2)
+    forest = src.pop(0).astype(idx)  # c0, natural layout (pass along x had x first)
     c0 = forest.astype(np.uint16)
     # c1 = src1[x1, c0, x2]
     forest *= n2
     forest += i1 * (n0 * n2) + i2
     c1 = src.pop(1).reshape(-1)[forest]
     # c2 = src2[x2, c0, c1]
-    np.multiply(c0, n1, out=forest, dtype=np.int64, casting="unsafe")
+    np.multiply(c0, n1, out=forest, dtype=idx, casting="unsafe")
     forest += c1
     forest += i2 * (n0 * n1)
     c2 = src.pop(2).reshape(-1)[forest]
     # flat index (c0 * n1 + c1) * n2 + c2
-    np.multiply(c0, n1, out=forest, dtype=np.int64, casting="unsafe")
+    np.multiply(c0, n1, out=forest, dtype=idx, casting="unsafe")
     del c0
     forest += c1
     del c1
@@ -274,5 +275,5 @@ def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
     forest += c2
     del c2
     root = np.flatnonzero(opening.reshape(-1) == dist.reshape(-1))  # includes S, where both are 0
-    forest.reshape(-1)[root] = root
+    forest.reshape(-1)[root] = root.astype(idx)
     return forest

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -25,7 +26,9 @@ class AnalysisResult:
     distance : D∞ (Definition 2), 0 on S.
     opening : Ω∞ (Definition 4), 0 on S.
     forest : int64, flat C-order index of the parent (Definition 7); self on roots and S.
-    opening_labels : int32, LΩ (Definitions 5-6), 0 on S.
+        Made on first access from ``parents``.
+    parents : the same forest as the core keeps it: int32 (int64 for 2**31 voxels or more).
+    opening_labels : int32, LΩ (Definitions 5-6), 0 on S; computed on first access.
     region_roots : int32, region-root labels (Definition 8) on root voxels, 0 elsewhere.
     labels : int32, the regions (Definition 9 with the connectivity rule), 0 on S.
     portals : tuple of :class:`core.Portal`, sorted by region pair (Definition 12).
@@ -33,18 +36,37 @@ class AnalysisResult:
     border : the border convention used.
     stats : dict with seconds per stage, region and portal counts, and what the
         connectivity rule did (``reassigned_voxels``, ``detached_parts``).
+
+    Notes
+    -----
+    ``forest`` (8 bytes a voxel) and ``opening_labels`` (4) are made when first read, so a
+    caller that needs only the regions and portals does not pay for them.
     """
 
     distance: np.ndarray = field(repr=False)
     opening: np.ndarray = field(repr=False)
-    forest: np.ndarray = field(repr=False)
-    opening_labels: np.ndarray = field(repr=False)
+    parents: np.ndarray = field(repr=False)
     region_roots: np.ndarray = field(repr=False)
     labels: np.ndarray = field(repr=False)
     portals: tuple = field(repr=False)
     regions: tuple = field(repr=False)
     border: str
     stats: dict
+
+    @cached_property
+    def forest(self) -> np.ndarray:
+        return self.parents.astype(np.int64)
+
+    @cached_property
+    def opening_labels(self) -> np.ndarray:
+        return opening_labeling(self.opening)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the arrays made so far (portal faces included)."""
+        arrays = [self.distance, self.opening, self.parents, self.region_roots, self.labels]
+        arrays += [self.__dict__[k] for k in ("forest", "opening_labels") if k in self.__dict__]
+        return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in self.portals)
 
 
 def analyze(solid, border: str = "empty") -> AnalysisResult:
@@ -85,7 +107,6 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    lom = opening_labeling(of.opening)
     roots = forest_roots(of.opening, dist)
     rr = region_roots(of.opening, roots)
     fl = forest_labeling(of.forest, rr, solid, of.opening)
@@ -101,10 +122,9 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
         "seconds": times,
         "regions": len(regions),
         "portals": len(portals),
-        "opening_regions": int(lom.max()),
         "reassigned_voxels": fl.reassigned_voxels,
         "detached_parts": fl.detached_parts,
     }
-    return AnalysisResult(distance=dist, opening=of.opening, forest=of.forest, opening_labels=lom,
-                          region_roots=rr, labels=fl.labels, portals=portals, regions=regions,
-                          border=border, stats=stats)
+    return AnalysisResult(distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
+                          labels=fl.labels, portals=portals, regions=regions, border=border,
+                          stats=stats)

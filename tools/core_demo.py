@@ -30,7 +30,7 @@ def run(out: pathlib.Path) -> dict:
         "regions": [{"label": r.label, "voxels": r.voxel_count, "root_opening": r.root_opening,
                      "neighbours": {str(k): v for k, v in r.neighbours.items()}} for r in res.regions],
         "portals": [{"regions": list(p.regions), "faces": p.face_count, "area": p.area} for p in res.portals],
-        "opening_regions": res.stats["opening_regions"],
+        "opening_regions": int(res.opening_labels.max()),
         "reassigned_voxels": res.stats["reassigned_voxels"],
     }
     (out / "analysis.json").write_text(json.dumps(summary, indent=1))

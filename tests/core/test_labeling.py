@@ -94,7 +94,7 @@ def test_opening_labeling_makes_false_positive_regions_that_the_forest_does_not(
     assert set(np.unique(res.opening_labels[niche])) != {room_label_om}  # LΩ: a separate region A
     room_label = np.bincount(res.labels[1:12, 1:12, 1:8].ravel()).argmax()
     assert set(np.unique(res.labels[niche])) == {room_label}  # Lf: part of the room (region B)
-    assert res.stats["opening_regions"] > res.stats["regions"]
+    assert res.opening_labels.max() > res.stats["regions"]
 
 
 def test_two_rooms_joined_by_a_door_are_separated_by_portals_at_the_door():

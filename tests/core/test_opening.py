@@ -11,7 +11,7 @@ def _check(solid, border):
     of = core.opening_forest(d)
     om, centres = oracles.opening(d)
     np.testing.assert_array_equal(of.opening, om)
-    assert of.forest.dtype == np.int64 and of.forest.shape == solid.shape
+    assert of.forest.dtype == np.int32 and of.forest.shape == solid.shape
     f = of.forest.reshape(-1)
     dd, oo = d.reshape(-1), om.reshape(-1)
     own = np.arange(f.size)
