@@ -176,23 +176,24 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
     n, p = keys.shape
     kdt = keys.dtype
     best = np.empty((n, p), kdt)
-    opens = np.empty((n, p), bool)  # a block opens here
+    stays = np.empty((n, p), bool)  # False where a block opens
     outlive = np.empty((n, p), bool)  # the ball outlives its block and may matter after it
     block_end = np.zeros(p, np.int16)  # where the ball that opened the current block ends
     end = np.empty(p, np.int16)
     end_prev = np.full(p, -1, np.int16)
     nxt = np.empty(p, np.int16)
-    cont = np.empty(p, bool)
+    new = np.empty(p, bool)
     t = np.empty(p, bool)
     zero = np.zeros(p, kdt)
     for k in range(n):
         rk = r[k]
         np.add(rk, k, out=end)
-        new = opens[k]
-        np.less_equal(block_end, k, out=new)
-        np.logical_not(new, out=cont)
-        np.maximum(end, k + 1, out=nxt)
-        np.multiply(nxt, new, out=nxt)
+        cont = stays[k]
+        np.greater(block_end, k, out=cont)
+        np.logical_not(cont, out=new)
+        # A new block ends where its first ball ends (a scene voxel, end = k, is a block
+        # of its own: the next voxel opens the next block).
+        np.multiply(end, new, out=nxt)
         np.maximum(block_end, nxt, out=block_end)
         bk = best[k]
         np.multiply(best[k - 1] if k else zero, cont, out=bk)
@@ -212,8 +213,7 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
         np.greater(keys[k], run, out=t)
         outlive[k] &= t
         np.maximum(run, keys[k], out=run)
-        np.logical_not(opens[k], out=cont)
-        np.multiply(run, cont, out=run)
+        np.multiply(run, stays[k], out=run)
     # Each outliving ball is dropped where it dies, inside the next block.
     flat = np.flatnonzero(outlive)
     del outlive
@@ -239,8 +239,7 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
             i = n - 1 - k
             _merge_plane(fwd[i], best[k], i, k, mask, bits, out_r[i], out_src[i], tmp)
         if k:
-            np.logical_not(opens[k], out=cont)
-            np.multiply(run, cont, out=run)
+            np.multiply(run, stays[k], out=run)
     return None if merge is not None else best
 
 

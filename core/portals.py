@@ -79,10 +79,12 @@ def extract_portals(labels: np.ndarray) -> tuple:
         m = lo != hi
         m &= lo > 0
         m &= hi > 0
-        ijk = np.argwhere(m)
-        if not len(ijk):
+        flat = np.flatnonzero(m)
+        if not flat.size:
             continue
-        a, b = lo[m].astype(np.int64), hi[m].astype(np.int64)
+        a = lo[m].astype(np.int64)
+        b = hi[m].astype(np.int64)
+        ijk = np.stack(np.unravel_index(flat, m.shape), 1)
         keys.append(np.minimum(a, b) * top + np.maximum(a, b))
         rows.append(np.column_stack([ijk, np.full(len(ijk), axis)]).astype(np.int32))
     if not rows:
