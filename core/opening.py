@@ -118,20 +118,13 @@ def _dilate_axis(rad: np.ndarray, rmax: int):
     n = rad.shape[0]
     r2 = rad.reshape(n, -1)
     bits, kdt = _key_dtype(n, rmax)
-    pos = np.arange(n, dtype=kdt)[:, None]
-    keys = np.left_shift(r2, bits, dtype=kdt, casting="unsafe")
-    keys |= pos
-    fwd = _half_pass(keys, r2)
-    # The other half is the same sweep on the reversed lines, with positions counted from
-    # the far end, so that there too the maximum picks the nearest of equal balls.
-    # (Contiguous copies keep the flat index arithmetic of the scatter simple.) Its last
-    # sweep merges the two halves plane by plane, while the planes are in cache.
-    r_rev = r2[::-1].copy()
-    np.left_shift(r_rev, bits, out=keys, casting="unsafe")
-    keys |= pos
+    fwd = _half_pass(r2, bits, kdt)
+    # The other half is the same sweep on the reversed lines (a view), with positions
+    # counted from the far end, so that there too the maximum picks the nearest of equal
+    # balls. Its last sweep merges the two halves plane by plane, while they are in cache.
     out_r = np.empty(r2.shape, np.int16)
     out_src = np.empty(r2.shape, np.int16)
-    _half_pass(keys, r_rev, merge=(fwd, bits, out_r, out_src))
+    _half_pass(r2[::-1], bits, kdt, merge=(fwd, out_r, out_src))
     return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
 
 
@@ -160,22 +153,23 @@ def _merge_plane(f, b, i, k, mask, bits, out_r, out_src, t):
     np.add(jf, jb, out=out_src)
 
 
-def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
-    """``out[i] = max {keys[j] : j <= i < j + r[j]}`` along axis 0 of (n, P) arrays.
+def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
+    """``out[i] = max {key[j] : j <= i < j + r[j]}`` along axis 0 of an (n, P) array.
 
-    ``r`` must be 1-Lipschitz along axis 0; ``keys[j]`` must order like ``r[j]``. Both
-    C-contiguous. Returns a new (n, P) array; or, given ``merge = (forward, bits, out_r,
-    out_src)`` (this being the backward half on reversed lines), merges each finished
-    plane with the forward half into ``out_r`` and ``out_src`` and returns None.
+    ``key[j] = (r[j] << bits) | j`` (dtype ``kdt``) orders balls by radius, then by
+    position. ``r`` (int16, rows contiguous; it may be a reversed view) must be
+    1-Lipschitz along axis 0. Returns a new (n, P) array of keys; or, given ``merge =
+    (forward, out_r, out_src)`` (this being the backward half, on reversed lines), merges
+    each finished plane with the forward half into ``out_r`` and ``out_src``.
 
     Block structure: a block opens at the first voxel not covered by the ball that
     opened the previous block, so every ball alive at ``i`` either lies in ``i``'s block
     (a running maximum since the block opened) or in the block before, which it
     outlives; those are collected where they die and spread back by a running maximum.
     """
-    n, p = keys.shape
-    kdt = keys.dtype
+    n, p = r.shape
     best = np.empty((n, p), kdt)
+    key = np.empty(p, kdt)
     stays = np.empty((n, p), bool)  # False where a block opens
     outlive = np.empty((n, p), bool)  # the ball outlives its block and may matter after it
     block_end = np.zeros(p, np.int16)  # where the ball that opened the current block ends
@@ -195,9 +189,11 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
         # of its own: the next voxel opens the next block).
         np.multiply(end, new, out=nxt)
         np.maximum(block_end, nxt, out=block_end)
+        np.left_shift(rk, bits, out=key, casting="unsafe")
+        key |= k
         bk = best[k]
         np.multiply(best[k - 1] if k else zero, cont, out=bk)
-        np.maximum(bk, keys[k], out=bk)
+        np.maximum(bk, key, out=bk)
         # A ball outlives its block when it ends after the next block opens; of a run of
         # balls with the same end only the first (the largest) can matter.
         o = outlive[k]
@@ -207,29 +203,33 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
         np.less(block_end, n, out=t)  # a next block exists on this line
         o &= t
         end_prev, end = end, end_prev
-    # ... and only if no later ball of its block is at least as large (that one lives longer).
+    # ... and only if no later ball of its block is at least as large (that one lives
+    # longer). Each ball that still outlives is dropped where it dies, in the next block.
+    late = np.zeros((n, p), kdt)
     run = zero.copy()
     for k in range(n - 1, -1, -1):
-        np.greater(keys[k], run, out=t)
-        outlive[k] &= t
-        np.maximum(run, keys[k], out=run)
+        kk = key
+        np.left_shift(r[k], bits, out=kk, casting="unsafe")
+        kk |= k
+        o = outlive[k]
+        np.greater(kk, run, out=t)
+        o &= t
+        np.maximum(run, kk, out=run)
         np.multiply(run, stays[k], out=run)
-    # Each outliving ball is dropped where it dies, inside the next block.
-    flat = np.flatnonzero(outlive)
+        idx = np.flatnonzero(o)
+        if idx.size:
+            dies = r[k][idx] + (k - 1)
+            vals = kk[idx]
+            inside = dies < n  # distinct ends give distinct places
+            late[dies[inside], idx[inside]] = vals[inside]
+            if not inside.all():  # balls that run off the line die at its last voxel (in the next block)
+                off = ~inside
+                np.maximum.at(late[n - 1], idx[off], vals[off])
     del outlive
-    late = np.zeros((n, p), kdt)
-    if flat.size:
-        vals = keys.reshape(-1)[flat]
-        flat += (r.reshape(-1)[flat].astype(np.intp) - 1) * p
-        inside = flat < n * p  # distinct ends give distinct places
-        late.reshape(-1)[flat[inside]] = vals[inside]
-        off = ~inside  # balls that run off the end of the line die at its last voxel (in the next block)
-        if off.any():
-            np.maximum.at(late[n - 1], flat[off] % p, vals[off])
     # Backward running maximum of the late balls, restarting at each block start.
     run[...] = 0
     if merge is not None:
-        fwd, bits, out_r, out_src = merge
+        fwd, out_r, out_src = merge
         mask = (1 << bits) - 1
         tmp = tuple(np.empty(p, np.int16) for _ in range(4)) + tuple(np.empty(p, bool) for _ in range(3))
     for k in range(n - 1, -1, -1):
