@@ -76,14 +76,14 @@ def extract_portals(labels: np.ndarray) -> tuple:
             continue
         lo = lab[tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))]
         hi = lab[tuple(slice(1, None) if a == axis else slice(None) for a in range(3))]
-        m = lo != hi
-        m &= lo > 0
-        m &= hi > 0
+        m = lo != hi  # region boundaries and scene surfaces; keep the former
         flat = np.flatnonzero(m)
-        if not flat.size:
-            continue
         a = lo[m].astype(np.int64)
         b = hi[m].astype(np.int64)
+        keep = (a > 0) & (b > 0)
+        flat, a, b = flat[keep], a[keep], b[keep]
+        if not flat.size:
+            continue
         ijk = np.stack(np.unravel_index(flat, m.shape), 1)
         keys.append(np.minimum(a, b) * top + np.maximum(a, b))
         rows.append(np.column_stack([ijk, np.full(len(ijk), axis)]).astype(np.int32))
