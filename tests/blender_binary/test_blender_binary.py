@@ -154,7 +154,10 @@ def test_gui_under_xvfb(blender_root, installed_user, two_rooms_blend, tmp_path)
     stats = _png_stats(blender_root, png, installed_user)
     assert (stats["w"], stats["h"]) == (1280, 800) or report["grab"] != "xwd -root", stats
     assert stats["colours"] >= 64 and stats["std"] > 10, f"screenshot looks blank: {stats}"
-    docs = REPO / "docs"
-    docs.mkdir(exist_ok=True)
-    shutil.copyfile(png, docs / "screenshot_gui.png")
+    # The README's picture: refreshed on request, so a test run leaves the work tree clean.
+    keep = REPO / "out" / "screenshot_gui.png"
+    keep.parent.mkdir(exist_ok=True)
+    shutil.copyfile(png, keep)
+    if os.environ.get("OPENPORTALS_UPDATE_SCREENSHOT") == "1":
+        shutil.copyfile(png, REPO / "docs" / "screenshot_gui.png")
     print("gui", stats, report["steps"])
