@@ -10,9 +10,10 @@ import math
 
 import numpy as np
 
-# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...). A first
-# estimate: the lead replaces it with a measured value.
-CORE_BYTES_PER_VOXEL = 32
+# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...): measured by
+# bench/bench_core.py as the peak resident set over the grid, 22.1-24.3 at 128³-384³
+# (results kept: D, Ω, the int32 forest, region roots, labels); rounded up for headroom.
+CORE_BYTES_PER_VOXEL = 26
 
 # Peak bytes per voxel of core.voxelize: the bool grid itself, the fill's parity grids
 # (three bool grids and a uint8 count) and core.keep_reachable's labels (uint32).
@@ -29,7 +30,7 @@ def estimate_bytes(shape, *, analysis: bool = True) -> int:
     Examples
     --------
     >>> estimate_bytes((100, 100, 100))
-    33000000
+    27000000
     """
     return math.prod(int(n) for n in shape) * bytes_per_voxel(analysis=analysis)
 

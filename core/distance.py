@@ -103,11 +103,18 @@ def _sweep_pair(v: np.ndarray) -> None:
 
 def _min3x3(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
     """b <- minimum of p over each 3x3 neighbourhood (clipped at the plane's edges)."""
-    np.copyto(a, p)
-    if p.shape[0] > 1:
-        np.minimum(a[1:], p[:-1], out=a[1:])
-        np.minimum(a[:-1], p[1:], out=a[:-1])
-    np.copyto(b, a)
-    if p.shape[1] > 1:
-        np.minimum(b[:, 1:], a[:, :-1], out=b[:, 1:])
-        np.minimum(b[:, :-1], a[:, 1:], out=b[:, :-1])
+    _min3(p, a, 0)
+    _min3(a, b, 1)
+
+
+def _min3(p: np.ndarray, out: np.ndarray, axis: int) -> None:
+    """out <- minimum of p over each 3-neighbourhood along ``axis`` (0 or 1 of a plane)."""
+    if p.shape[axis] == 1:
+        np.copyto(out, p)
+        return
+    q = p if axis == 0 else p.T
+    o = out if axis == 0 else out.T
+    np.minimum(q[:-2], q[1:-1], out=o[1:-1])
+    np.minimum(o[1:-1], q[2:], out=o[1:-1])
+    np.minimum(q[0], q[1], out=o[0])
+    np.minimum(q[-1], q[-2], out=o[-1])

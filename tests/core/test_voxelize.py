@@ -441,8 +441,22 @@ def test_over_budget_says_what_it_needs_and_what_fits():
         voxelize(v, t, resolution=4000)
 
 
+def test_budget_covers_what_the_analysis_allocates():
+    import tracemalloc
+
+    from core.synthetic import two_rooms
+
+    solid = two_rooms(96, height=96)
+    tracemalloc.start()
+    try:
+        core.analyze(solid)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak / solid.size <= budget.CORE_BYTES_PER_VOXEL
+
+
 def test_budget_helpers():
-    assert budget.CORE_BYTES_PER_VOXEL == 32
     assert core.estimate_bytes((10, 10, 10)) == 1000 * budget.bytes_per_voxel()
     assert budget.estimate_bytes((10, 10, 10), analysis=False) == 1000 * budget.VOXELIZE_BYTES_PER_VOXEL
     # a 0.8 m door in a 20 m building: at least 2 voxels across it
