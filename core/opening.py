@@ -57,14 +57,18 @@ def opening_forest(distance: np.ndarray) -> OpeningForest:
     other axes). Then ball ends ``j + r[j]`` never decrease along a line, the balls
     alive at ``i`` are a contiguous run ``[lo(i), i]``, and the line splits into blocks,
     each starting where the previous block's first ball ends. Inside a block a running
-    maximum is exact; the balls of the previous block that are still alive are added by
-    one scatter (each lands where it dies) and a backward running maximum.
+    maximum is exact; the balls of the previous block that are still alive (and not
+    dominated by a later ball of their block) are dropped where they die and spread back
+    by a backward running maximum.
 
     The forest is fixed by the definition alone, independent of the scan order: the
-    parent of a non-root ``x`` is, among the centres of maximal balls of radius Ω(x)
-    that contain ``x``, the one with the largest flat index. Each pass carries
-    ``(radius, position)`` keys, so the maximum key selects that centre; the centres are
-    then recovered through the three passes.
+    parent of a non-root ``x`` is, among the centres ``c`` of maximal balls of radius
+    Ω(x) that contain ``x``, the nearest one: smallest ``|x0 - c0|``, then ``|x1 - c1|``,
+    then ``|x2 - c2|``, each tie going to the larger coordinate. Roots (Ω = D) are their
+    own parents. Each half-pass carries ``(radius, position)`` keys, so its maximum is the
+    largest, then nearest, ball on that side; the two sides are merged by distance, and
+    the centres are recovered through the three passes (z first, x last, so x decides
+    first). This rule splits far fewer trees than others (see the README).
 
     Examples
     --------
