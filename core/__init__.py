@@ -22,6 +22,10 @@ from .portals import Portal, Region, extract_portals, region_graph
 # --- rays and voxelization (issue 3) ---
 from .raytrace import RayHits, RayScene
 
+# --- sample scenes and ray sampling (issue 5) ---
+from . import samples
+from .sampling import RayOutcomes, Rays, sample_rays, trace_outcomes
+
 __all__ = [
     "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
     "analyze", "chessboard_distance", "extract_portals", "forest_labeling", "forest_roots",
@@ -29,3 +33,4 @@ __all__ = [
 ]
 
 __all__ += ["RayHits", "RayScene"]
+__all__ += ["RayOutcomes", "Rays", "sample_rays", "samples", "trace_outcomes"]

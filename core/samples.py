@@ -206,7 +206,8 @@ def ajar_door(*, room_width=7.2, main_depth=6.8, back_depth=4.4, height=2.8, wal
         camera=_arr(room_width / 2, t + 0.8, 1.6),
         camera_target=_arr(door_x + door_width / 2, y_div, 1.2),
         points={
-            "back_room": _arr(room_width * 0.3, back_y, 1.4),
+            "back_room": _arr(door_x + door_width + 1.2, back_y, 1.2),
+            "back_room_behind_door": _arr(room_width * 0.3, back_y, 1.4),
             "main_room": _arr(room_width / 2, t + main_depth * 0.7, 1.5),
             "under_table": _arr(tx + 0.9, ty + 0.5, t + 0.26),
             "light": _arr(room_width / 2, back_y + 0.8, height - t - 0.3),
