@@ -57,6 +57,8 @@ class SampleScene:
     points : dict name -> (3,) world point in empty space: the origins and targets used by the
         claims (for example ``"back_room"``, ``"under_table"``, ``"main_room"``).
     passages : dict name -> (lo, hi) world boxes enclosing each narrow passage.
+    areas : dict name -> (lo, hi) world boxes of the rooms (the empty space of each), used to
+        say whether a ray "reaches" a room however finely the labeling splits it.
     bounds : (lo, hi) of all geometry.
     params : the keyword arguments the scene was built from (rebuilds it exactly).
     """
@@ -69,6 +71,7 @@ class SampleScene:
     points: dict = field(repr=False)
     passages: dict = field(repr=False)
     params: dict
+    areas: dict = field(default_factory=dict, repr=False)
 
     @property
     def vertices(self) -> np.ndarray:
@@ -213,7 +216,13 @@ def ajar_door(*, room_width=7.2, main_depth=6.8, back_depth=4.4, height=2.8, wal
             "light": _arr(room_width / 2, back_y + 0.8, height - t - 0.3),
         },
         passages={"door_gap": (gap_lo, gap_hi),
+                  "doorway": (_arr(door_x, y_div, t),
+                              _arr(door_x + door_width, y_div + t + door_width * math.sin(angle)
+                                   + door_thickness, t + door_height)),
                   "under_table": (_arr(tx, ty, t), _arr(tx + 1.8, ty + 1.0, t + 0.52))},
+        areas={"main_room": (_arr(t, t, t), _arr(room_width - t, y_div, height - t)),
+               "back_room": (_arr(t, y_div + t, t), _arr(room_width - t, sy - t, height - t)),
+               "under_table": (_arr(tx, ty, t), _arr(tx + 1.8, ty + 1.0, t + 0.52))},
         params=params)
 
 
@@ -250,12 +259,15 @@ def corridor(*, hall_length=12.0, hall_depth=7.6, hall_height=4.6, corridor_widt
         camera=_arr(t + 0.6, cy, 1.6),
         camera_target=_arr(sx - t, cy, 1.4),
         points={
-            "corridor": _arr(t + 1.2, cy, 1.2),
+            "corridor": _arr(t + (exits[0] + exits[1]) / 2, y_cor + corridor_width - 0.3, 1.2),
             "corridor_mid": _arr(t + exits[1] + 1.5, cy, 1.2),
             "hall": _arr(sx / 2, t + hall_depth / 2, 2.0),
             "light": _arr(sx / 2, t + hall_depth * 0.4, sz - t - 0.6),
         },
-        passages=passages, params=params)
+        passages=passages,
+        areas={"hall": (_arr(t, t, t), _arr(sx - t, y_div, sz - t)),
+               "corridor": (_arr(t, y_cor, t), _arr(sx - t, sy - t, t + corridor_height))},
+        params=params)
 
 
 def church(*, length=20.0, nave_width=5.6, aisle_width=2.8, nave_height=8.0, aisle_height=4.0,
@@ -316,6 +328,10 @@ def church(*, length=20.0, nave_width=5.6, aisle_width=2.8, nave_height=8.0, ais
                                   _arr(x_chapel, ym + arch_width / 2, t + arch_height)),
                   "south_columns": (_arr(t, ys0, t), _arr(x_chapel - t, ys1, za)),
                   "north_columns": (_arr(t, yn0, t), _arr(sx - t, yn1, za))},
+        areas={"nave": (_arr(t, ys1, t), _arr(sx - t, yn0, sz - t)),
+               "south_aisle": (_arr(t, t, t), _arr(x_chapel - t, ys0, za)),
+               "north_aisle": (_arr(t, yn1, t), _arr(sx - t, sy - t, za)),
+               "chapel": (_arr(x_chapel, t, t), _arr(sx - t, ys0, za))},
         params=params)
 
 

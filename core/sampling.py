@@ -189,6 +189,26 @@ def _first_hops(result, start: int, goal: int) -> list:
     return [nb for nb in result.regions[start - 1].neighbours if dist.get(nb) == dist[start] - 1]
 
 
+def _route_portals(result, start, goal, hop):
+    """Portals of the ``hop``-th step of every shortest route from ``start`` to ``goal``."""
+    if hop < 1:
+        raise ValueError(f"hop must be 1 or more; got {hop}")
+    frontier = {start}
+    for _ in range(hop):
+        nxt = {}
+        for r in frontier:
+            if r == goal:
+                continue
+            for h in _first_hops(result, r, goal):
+                nxt.setdefault(r, set()).add(h)
+        if not nxt:
+            break
+        pairs = {(min(a, b), max(a, b)) for a, hs in nxt.items() for b in hs}
+        frontier = {b for hs in nxt.values() for b in hs}
+    index = {p.regions: i for i, p in enumerate(result.portals)}
+    return np.array(sorted(index[p] for p in pairs), np.int64)
+
+
 # ----------------------------------------------------------------------------- 3-D DDA
 
 def _walk(shape, g0, vs, o, d, tend, visit):
@@ -315,7 +335,7 @@ def _direction_pdf(o, d, centres, axis, area, face_prob):
 
 def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=None,
                 visibility=False, seed=None, *, weight="area", normal=None, hemisphere="cosine",
-                scene=None) -> Rays:
+                scene=None, hop=1) -> Rays:
     """Sample ``n`` rays from a world point, locally or through opening portals.
 
     Parameters
@@ -342,6 +362,9 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
         Local strategy from a surface point: sample the hemisphere around ``normal``.
     hemisphere : {"cosine", "uniform"}, with ``normal``.
     scene : :class:`core.RayScene` or None, exact visibility tests for ``visibility=True``.
+    hop : int, with ``target``: aim at the portals of the ``hop``-th step of the shortest routes
+        (1 = the origin region's own portals, the default; 2 = the far side of the first
+        region on the way, which for a narrow passage region is the passage's exit).
 
     Returns
     -------
@@ -393,8 +416,7 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
             goal = region_of(result, grid, target)
             if goal == region:
                 raise ValueError(f"the target lies in the origin's region {region}; nothing to pass through")
-            hops = set(_first_hops(result, region, goal))
-            chosen = np.array([i for i in chosen if (set(result.portals[i].regions) - {region}) & hops])
+            chosen = _route_portals(result, region, goal, int(hop))
 
     centres, axis, area, owner = [], [], [], []
     for i in chosen:
@@ -446,6 +468,29 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
 
 
 # ----------------------------------------------------------------------------- outcomes
+
+def reaches_box(rays, outcomes, lo, hi) -> np.ndarray:
+    """Bool (n,): the part of each ray before its geometry hit passes through the world box [lo, hi].
+
+    A region-free measure of "reaching an area" (a room), which does not depend on how finely
+    the labeling splits that room.
+    """
+    o = np.asarray(rays.origins, np.float64)
+    d = np.asarray(rays.directions, np.float64)
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (lo - o) / d, (hi - o) / d
+    tn = np.where(np.isnan(t1), -np.inf, np.minimum(t1, t2))
+    tf = np.where(np.isnan(t2), np.inf, np.maximum(t1, t2))
+    # a zero direction component: inside the slab or never
+    flat = d == 0
+    inside = (o >= lo) & (o <= hi)
+    tn = np.where(flat, np.where(inside, -np.inf, np.inf), tn)
+    tf = np.where(flat, np.where(inside, np.inf, -np.inf), tf)
+    t_in = np.maximum(tn.max(axis=1), 0.0)
+    t_out = np.minimum(tf.min(axis=1), outcomes.distance)
+    return t_in < t_out
+
 
 def trace_outcomes(result, grid, scene, rays, max_distance=None) -> RayOutcomes:
     """Trace ``rays`` against the triangles of ``scene`` and walk them through the labels.

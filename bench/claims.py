@@ -1,0 +1,149 @@
+"""The paper's sampling claims on the sample scenes, as a table (Section 4, Figs. 6-9).
+
+    python bench/claims.py [--rays 128] [--seed 0] [--scale 1.0] [--markdown]
+
+For each case: an origin in a region, a target area, and what local and portal-sampled rays do
+when traced against the real triangles: ``exit`` = left the origin's region before hitting
+geometry, ``reach`` = entered the target room (its box in ``scene.areas``) before hitting geometry;
+``reach_region`` = crossed the target point's region.
+:func:`run_case` is what tests/core/test_claims.py calls, at low resolution.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import core  # noqa: E402
+from core import sampling, samples  # noqa: E402
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    scene: str
+    origin: str
+    target: str
+    resolution: int           # voxels along the longest side, for the report
+    claim: str
+    portal_kw: tuple = (("target", True),)
+
+
+CASES = (
+    Case("ajar_door: back room -> main room", "ajar_door", "back_room", "main_room", 112,
+         "portal rays from the back room reach the main room (paper: all 128); local rays mostly do not"),
+    Case("ajar_door: under the table", "ajar_door", "under_table", "main_room", 112,
+         "portal rays leave the region under the table (paper: all); local rays hit the table",
+         portal_kw=()),
+    Case("corridor: corridor -> hall", "corridor", "corridor", "hall", 124,
+         "rays through the portal toward the hall leave the corridor; local rays rarely do"),
+    Case("church: nave -> south aisle", "church", "nave", "south_aisle", 136,
+         "rays through the portal toward the aisle reach it; local rays rarely do (Fig. 8)"),
+    Case("church: south aisle -> chapel", "church", "south_aisle", "chapel", 136,
+         "rays through the portal toward the chapel reach it; local rays rarely do"),
+    Case("ajar_door: behind the door (concave)", "ajar_door", "back_room_behind_door", "main_room", 112,
+         "the paper's limitation: the door passage is hidden behind the door leaf"),
+)
+
+_CACHE = {}
+
+
+def prepare(scene_name, resolution):
+    """Voxelize and analyse a sample scene once per (scene, resolution)."""
+    key = (scene_name, resolution)
+    if key not in _CACHE:
+        s = samples.sample_scene(scene_name)
+        t = time.perf_counter()
+        grid = core.voxelize(s.vertices, s.triangles, resolution=resolution, fill=True)
+        res = core.analyze(grid.solid)
+        _CACHE[key] = (s, grid, res, core.RayScene(s.vertices, s.triangles), time.perf_counter() - t)
+    return _CACHE[key]
+
+
+def run_case(case: Case, resolution=None, rays=128, seed=0):
+    """Rows ``{strategy, rays, exit, reach, hit_first, seconds}`` for local, portal and portal+visibility."""
+    s, grid, res, scene, _ = prepare(case.scene, resolution or case.resolution)
+    o = s.points[case.origin]
+    tgt_pt = s.points[case.target]
+    goal = sampling.region_of(res, grid, tgt_pt)
+    kw = {k: (tgt_pt if k == "target" else v) for k, v in case.portal_kw}
+    variants = [("local", dict(strategy="local")),
+                ("portal", dict(strategy="portal", **kw)),
+                ("portal+visibility", dict(strategy="portal", visibility=True, **kw))]
+    if "target" in kw:
+        variants.append(("portal hop 2", dict(strategy="portal", hop=2, **kw)))
+    rows = []
+    for label, args in variants:
+        t = time.perf_counter()
+        try:
+            r = core.sample_rays(res, grid, o, rays, seed=seed, **args)
+        except ValueError as e:
+            rows.append(dict(strategy=label, rays=0, exit=float("nan"), reach=float("nan"), reach_region=float("nan"),
+                             hit_first=float("nan"), seconds=time.perf_counter() - t, error=str(e)))
+            continue
+        ts = time.perf_counter() - t
+        out = core.trace_outcomes(res, grid, scene, r)
+        reach = float(sampling.reaches_box(r, out, *s.areas[case.target]).mean())
+        rows.append(dict(strategy=label, rays=len(r), exit=out.exit_rate, reach=reach,
+                         reach_region=out.reach_rate(goal),
+                         hit_first=float(out.hit_first.mean()), seconds=ts, error=""))
+    return rows
+
+
+def region_summary(case: Case, resolution=None):
+    s, grid, res, _, secs = prepare(case.scene, resolution or case.resolution)
+    a = sampling.region_of(res, grid, s.points[case.origin])
+    b = sampling.region_of(res, grid, s.points[case.target])
+    try:
+        path = sampling.route(res, a, b) if a != b else [a]
+    except ValueError:
+        path = []
+    return dict(shape=grid.shape, voxel_size=float(grid.voxel_size), regions=res.stats["regions"],
+                portals=res.stats["portals"], origin_region=a, target_region=b, route=path,
+                seconds=secs)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rays", type=int, default=128)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--scale", type=float, default=1.0, help="multiply every case's resolution")
+    ap.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    args = ap.parse_args(argv)
+    for case in CASES:
+        resolution = max(8, int(round(case.resolution * args.scale)))
+        info = region_summary(case, resolution)
+        if not info["route"]:
+            print(f"\n{case.name}: at resolution {resolution} the target cannot be reached through portals")
+            continue
+        rows = run_case(case, resolution, args.rays, args.seed)
+        head = (f"{case.name}  grid {info['shape']} voxel {info['voxel_size']:.3f} m, "
+                f"{info['regions']} regions, {info['portals']} portals, route {info['route']}")
+        if args.markdown:
+            print(f"\n**{case.name}** - {case.claim}. Grid {info['shape']}, voxel "
+                  f"{info['voxel_size']:.3f} m, {info['regions']} regions, {info['portals']} portals; "
+                  f"route origin -> target: {len(info['route']) - 1} portal(s).\n")
+            print("| strategy | rays | exit rate | reach rate (room) | reach rate (region) | hit geometry first | note |")
+            print("|---|---|---|---|---|---|---|")
+            for r in rows:
+                print(f"| {r['strategy']} | {r['rays']} | {r['exit']:.2f} | {r['reach']:.2f} | {r['reach_region']:.2f} | "
+                      f"{r['hit_first']:.2f} | {r['error']} |")
+        else:
+            print(f"\n{head}\n  claim: {case.claim}")
+            print(f"  {'strategy':<18} {'rays':>5} {'exit':>6} {'reach':>6} {'region':>6} {'hit1st':>6}")
+            for r in rows:
+                print(f"  {r['strategy']:<18} {r['rays']:>5} {r['exit']:>6.2f} {r['reach']:>6.2f} "
+                      f"{r['reach_region']:>6.2f} "
+                      f"{r['hit_first']:>6.2f}  {r['error']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

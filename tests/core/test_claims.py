@@ -1,0 +1,82 @@
+"""The paper's claims (Section 4, Figs. 5-9) on the sample scenes, as seeded thresholds.
+
+Each case runs bench/claims.py's :func:`run_case` (voxelize, analyze, sample, trace against the
+real triangles) at the report's resolution with 128 rays, seed 0. Thresholds leave room for
+the seed; docs/sampling.md has the measured tables.
+"""
+
+import numpy as np
+import pytest
+
+from bench import claims
+from core import sampling
+
+CASES = {c.scene + ":" + c.origin: c for c in claims.CASES}
+
+
+def rows(key):
+    return {r["strategy"]: r for r in claims.run_case(CASES[key], rays=128, seed=0)}
+
+
+def test_ajar_door_back_room_is_one_region_behind_a_door_portal():
+    case = CASES["ajar_door:back_room"]
+    s, grid, res, _, _ = claims.prepare(case.scene, case.resolution)
+    lo, hi = s.areas["back_room"]
+    ijk = np.argwhere(~grid.solid)
+    centres = grid.to_world(ijk)
+    inside = np.all((centres > lo) & (centres < hi), axis=1)
+    lab = res.labels[tuple(ijk[inside].T)]
+    share = np.bincount(lab).max() / len(lab)
+    assert share > 0.9                                   # one large region (Fig. 5)
+    back = sampling.region_of(res, grid, s.points["back_room"])
+    main = sampling.region_of(res, grid, s.points["main_room"])
+    assert back != main
+    # every portal on the way from the back room to the main room is at the door
+    plo, phi = s.passages["doorway"]
+    pad = 2 * grid.voxel_size
+    path = sampling.route(res, back, main)
+    for a, b in zip(path, path[1:]):
+        p = next(p for p in res.portals if p.regions == (min(a, b), max(a, b)))
+        c, _, _ = sampling.portal_faces_world(p, grid)
+        assert np.all((c > plo - pad) & (c < phi + pad)), (a, b)
+
+
+def test_ajar_door_portal_rays_reach_the_main_room():
+    r = rows("ajar_door:back_room")
+    assert r["portal"]["exit"] == 1.0
+    assert r["portal"]["reach"] >= 0.6                   # paper: all 128; measured ~0.75-0.85
+    assert r["local"]["reach"] <= 0.05
+
+
+def test_under_the_table_portal_rays_leave_local_rays_hit_the_table():
+    r = rows("ajar_door:under_table")
+    assert r["portal"]["exit"] >= 0.9                    # paper: all
+    assert r["local"]["exit"] <= 0.5 and r["local"]["hit_first"] >= 0.5
+
+
+def test_corridor_portal_rays_leave_local_rays_rarely_do():
+    r = rows("corridor:corridor")
+    assert r["portal"]["exit"] >= 0.75 and r["portal+visibility"]["exit"] == 1.0
+    assert r["local"]["exit"] <= 0.1
+    # reaching the hall itself is harder: the first portal is on the corridor side of the exit
+    assert r["portal hop 2"]["reach"] >= 0.2 and r["local"]["reach"] <= 0.05
+    assert r["portal"]["reach"] > r["local"]["reach"]
+
+
+def test_church_portal_toward_the_aisle_reaches_it():
+    r = rows("church:nave")
+    assert r["portal"]["reach"] >= 0.5 and r["portal+visibility"]["reach"] >= 0.9
+    assert r["local"]["reach"] <= 0.2
+
+
+def test_church_portal_toward_the_chapel_reaches_it():
+    r = rows("church:south_aisle")
+    assert r["portal"]["reach"] >= 0.9
+    assert r["local"]["reach"] <= 0.05
+
+
+def test_concave_region_hides_the_door_portal():
+    """The paper's limitation, measured: behind the door leaf no portal point is visible."""
+    r = rows("ajar_door:back_room_behind_door")
+    assert r["portal"]["exit"] <= 0.1
+    assert r["portal+visibility"]["rays"] == 0 and "visible" in r["portal+visibility"]["error"]
