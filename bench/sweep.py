@@ -1,0 +1,290 @@
+"""Speed against accuracy: sweep the grid resolution on every sample scene and the shared real scenes.
+
+    python bench/sweep.py [--resolutions 32 48 64 ...] [--scenes ajar_door ...] [--out docs]
+
+Writes ``docs/sweep.csv`` (one row per scene and resolution) and ``docs/sweep_*.png`` (total
+time against each accuracy measure). Columns:
+
+- ``t_voxelize, t_distance, t_opening, t_labels, t_portals, t_sample, t_trace`` seconds per
+  stage; ``t_total`` voxelize + analysis; ``peak_mb`` peak traced memory of voxelize + analyze.
+- ``regions, portals, reassigned_voxels, detached_parts``: the analysis' counts.
+- ``door_drift_m``, ``door_area_change``: the portal(s) in the scene's main passage (sample
+  scenes) or the largest portal between large regions (real scenes), against the finest grid:
+  world distance between centroids, and |area / finest area - 1|.
+- ``stability``: region matching with the previous (coarser) resolution: on the coarse grid's
+  empty voxel centres, the volume share of each region that falls in its best-matching region
+  on the other grid, averaged both ways (1 = the same partition).
+- ``portal_exit, portal_reach, local_exit, local_reach``: rates of 256 rays from the scene's
+  claim origin (sample scenes, toward the claim target) or from the deepest point of the largest
+  region (real scenes, reach = exit there).
+- ``leak``: share of empty voxels 6-connected to the grid's border (outside air: > 0 on open or
+  leaking meshes, where the "inside" is not closed at that resolution).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+import time
+import tracemalloc
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import core  # noqa: E402
+from core import sampling, samples  # noqa: E402
+
+SCENES_DIR = "/work/shared/scenes"
+REAL = ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2")
+# sample scene -> (claim origin, claim target, passage whose portals are tracked)
+SAMPLE_CASES = {
+    "ajar_door": ("back_room", "main_room", "doorway"),
+    "corridor": ("corridor", "hall", "exit_2"),
+    "church": ("south_aisle", "chapel", "chapel_arch"),
+}
+RAYS = 256
+
+
+def read_obj(path):
+    """Positions and faces of a Wavefront OBJ, polygons fan-triangulated."""
+    v, t = [], []
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            p = line.split()
+            if not p:
+                continue
+            if p[0] == "v":
+                v.append([float(x) for x in p[1:4]])
+            elif p[0] == "f":
+                idx = [int(q.split("/")[0]) for q in p[1:]]
+                idx = [i - 1 if i > 0 else len(v) + i for i in idx]
+                t.extend((idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1))
+    return np.array(v, float), np.array(t, np.int64)
+
+
+def load(name):
+    if name in samples.SAMPLE_NAMES:
+        s = samples.sample_scene(name)
+        return s.vertices, s.triangles, s, True
+    v, t = read_obj(os.path.join(SCENES_DIR, name, f"{name}.obj"))
+    return v, t, None, False
+
+
+def border_leak(solid):
+    """Share of empty voxels 6-connected to the grid border."""
+    import cc3d
+    lab = cc3d.connected_components(~solid, connectivity=6)
+    faces = np.concatenate([lab[0].ravel(), lab[-1].ravel(), lab[:, 0].ravel(), lab[:, -1].ravel(),
+                            lab[:, :, 0].ravel(), lab[:, :, -1].ravel()])
+    out = np.setdiff1d(np.unique(faces), [0])
+    empty = (~solid).sum()
+    return float(np.isin(lab, out).sum() / max(empty, 1))
+
+
+def passage_portals(res, grid, box):
+    """Indices of portals with a face centre inside ``box`` (grown by one voxel)."""
+    lo, hi = np.asarray(box[0]) - grid.voxel_size, np.asarray(box[1]) + grid.voxel_size
+    out = []
+    for i, p in enumerate(res.portals):
+        c, _, _ = sampling.portal_faces_world(p, grid)
+        if np.any(np.all((c > lo) & (c < hi), axis=1)):
+            out.append(i)
+    return out
+
+
+def union_geometry(res, grid, idx):
+    """Centroid (world) and area (world units^2) of the union of portals ``idx``."""
+    if not idx:
+        return np.full(3, np.nan), 0.0
+    c = np.concatenate([sampling.portal_faces_world(res.portals[i], grid)[0] for i in idx])
+    a = np.concatenate([sampling.portal_faces_world(res.portals[i], grid)[2] for i in idx])
+    return (c * a[:, None]).sum(0) / a.sum(), float(a.sum())
+
+
+def major_portal(res, grid):
+    """The largest portal between two regions that each hold >= 1% of the empty space."""
+    total = sum(r.voxel_count for r in res.regions)
+    big = {r.label for r in res.regions if r.voxel_count >= 0.01 * total}
+    cand = [(p.area, i) for i, p in enumerate(res.portals) if set(p.regions) <= big]
+    return [max(cand)[1]] if cand else []
+
+
+def deepest_point(res, grid):
+    """World centre of the voxel of largest distance in the largest region."""
+    big = max(res.regions, key=lambda r: r.voxel_count).label
+    d = np.where(res.labels == big, res.distance, 0)
+    ijk = np.unravel_index(int(np.argmax(d)), d.shape)
+    return grid.to_world(np.array(ijk))
+
+
+def stability(prev, cur):
+    """Volume-weighted best-match share of regions between two grids, averaged both ways."""
+    (g0, r0), (g1, r1) = prev, cur
+    ijk = np.argwhere(~g0.solid)
+    if len(ijk) > 300_000:
+        ijk = ijk[np.random.default_rng(0).choice(len(ijk), 300_000, replace=False)]
+    pts = g0.to_world(ijk)
+    j = np.floor((pts - np.asarray(g1.origin)) / g1.voxel_size).astype(np.int64)
+    ok = np.all((j >= 0) & (j < g1.solid.shape), axis=1)
+    a = r0.labels[tuple(ijk[ok].T)]
+    b = r1.labels[tuple(j[ok].T)]
+    keep = (a > 0) & (b > 0)
+    a, b = a[keep].astype(np.int64), b[keep].astype(np.int64)
+    if not len(a):
+        return float("nan")
+    key = a * (int(b.max()) + 1) + b
+    _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
+    pa, pb = np.unique(key) // (int(b.max()) + 1), np.unique(key) % (int(b.max()) + 1)
+
+    def purity(x):
+        best = {}
+        for lab, c in zip(x, cnt):
+            best[lab] = max(best.get(lab, 0), c)
+        return sum(best.values()) / len(a)
+
+    return 0.5 * (purity(pa) + purity(pb))
+
+
+def rates(res, grid, scene, s, is_sample, name):
+    if is_sample:
+        o_name, t_name, _ = SAMPLE_CASES[name]
+        o, tgt = s.points[o_name], s.points[t_name]
+        area = s.areas[t_name]
+        kw = dict(target=tgt)
+    else:
+        o, area, kw = deepest_point(res, grid), None, {}
+    out = {}
+    t = time.perf_counter()
+    for strat in ("local", "portal"):
+        try:
+            r = core.sample_rays(res, grid, o, RAYS, strategy=strat, seed=0,
+                                 **(kw if strat == "portal" else {}))
+        except ValueError as e:
+            out[f"{strat}_exit"] = out[f"{strat}_reach"] = float("nan")
+            out["note"] = (out.get("note", "") + f" {strat}: {e}").strip()
+            continue
+        t_s = time.perf_counter()
+        oc = core.trace_outcomes(res, grid, scene, r)
+        out["t_trace"] = out.get("t_trace", 0.0) + time.perf_counter() - t_s
+        out[f"{strat}_exit"] = oc.exit_rate
+        out[f"{strat}_reach"] = (float(sampling.reaches_box(r, oc, *area).mean()) if area is not None
+                                 else oc.exit_rate)
+    out["t_sample"] = time.perf_counter() - t - out.get("t_trace", 0.0)
+    return out
+
+
+def run(name, resolutions):
+    v, t, s, is_sample = load(name)
+    scene = core.RayScene(v, t)
+    rows, kept = [], []
+    for n in resolutions:
+        tracemalloc.start()
+        t0 = time.perf_counter()
+        try:
+            grid = core.voxelize(v, t, resolution=n, fill=is_sample)
+        except ValueError as e:
+            tracemalloc.stop()
+            print(f"  {name} @ {n}: {e}", flush=True)
+            break
+        t_vox = time.perf_counter() - t0
+        res = core.analyze(grid.solid)
+        peak = tracemalloc.get_traced_memory()[1] / 2**20
+        tracemalloc.stop()
+        sec = res.stats["seconds"]
+        row = dict(scene=name, resolution=n, shape="x".join(map(str, grid.solid.shape)),
+                   voxel_size=float(grid.voxel_size), t_voxelize=t_vox, **{f"t_{k}": sec[k] for k in sec},
+                   t_total=t_vox + sum(sec.values()), peak_mb=peak, regions=res.stats["regions"],
+                   portals=res.stats["portals"], reassigned_voxels=res.stats["reassigned_voxels"],
+                   detached_parts=res.stats["detached_parts"], leak=border_leak(grid.solid), note="")
+        row.update(rates(res, grid, scene, s, is_sample, name))
+        if is_sample:
+            idx = passage_portals(res, grid, s.passages[SAMPLE_CASES[name][2]])
+        else:
+            idx = major_portal(res, grid)
+        row["_door"] = union_geometry(res, grid, idx)
+        row["stability"] = stability(kept[-1], (grid, res)) if kept else float("nan")
+        kept = [(grid, res)]
+        rows.append(row)
+        print(f"  {name} @ {n}: {row['shape']} {row['t_total']:.2f}s {row['peak_mb']:.0f}MB "
+              f"{row['regions']} regions {row['portals']} portals, portal reach {row.get('portal_reach', float('nan')):.2f}"
+              f" local {row.get('local_reach', float('nan')):.2f}", flush=True)
+    if rows:
+        ref_c, ref_a = rows[-1]["_door"]
+        if not is_sample:
+            # track the finest grid's major portal: nearest portal centroid at each resolution
+            pass
+        for row in rows:
+            c, a = row.pop("_door")
+            row["door_drift_m"] = float(np.linalg.norm(c - ref_c)) if a and ref_a else float("nan")
+            row["door_area_change"] = abs(a / ref_a - 1) if a and ref_a else float("nan")
+    return rows
+
+
+COLUMNS = ("scene resolution shape voxel_size t_voxelize t_distance t_opening t_labels t_portals "
+           "t_total t_sample t_trace peak_mb regions portals reassigned_voxels detached_parts leak "
+           "door_drift_m door_area_change stability portal_exit portal_reach local_exit local_reach "
+           "note").split()
+
+
+def charts(rows, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    measures = [("door_drift_m", "main passage portal: centroid drift vs finest grid (m)"),
+                ("door_area_change", "main passage portal: |area / finest area - 1|"),
+                ("stability", "region matching with the previous resolution"),
+                ("portal_reach", "portal rays reaching the target (real scenes: exit)"),
+                ("local_reach", "local rays reaching the target (real scenes: exit)")]
+    files = []
+    for key, title in measures:
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for name in dict.fromkeys(r["scene"] for r in rows):
+            rs = [r for r in rows if r["scene"] == name and np.isfinite(float(r.get(key, np.nan)))]
+            if not rs:
+                continue
+            x = [r["t_total"] for r in rs]
+            y = [float(r[key]) for r in rs]
+            ax.plot(x, y, marker="o", label=name)
+            for r, xi, yi in zip(rs, x, y):
+                ax.annotate(str(r["resolution"]), (xi, yi), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_xlabel("voxelize + analyze time (s, log); labels: voxels along the longest side")
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = os.path.join(out, f"sweep_{key}.png")
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        files.append(path)
+    return files
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--resolutions", type=int, nargs="+", default=[32, 48, 64, 96, 128, 192, 256, 384])
+    ap.add_argument("--scenes", nargs="+", default=list(samples.SAMPLE_NAMES) + list(REAL))
+    ap.add_argument("--out", default="docs")
+    args = ap.parse_args(argv)
+    rows = []
+    for name in args.scenes:
+        print(name, flush=True)
+        rows += run(name, sorted(args.resolutions))
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "sweep.csv")
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
+    print(path)
+    for f in charts(rows, args.out):
+        print(f)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
