@@ -28,6 +28,7 @@ from .voxelize import VoxelGrid, keep_reachable, voxelize
 # --- sample scenes and ray sampling (issue 5) ---
 from . import samples
 from .sampling import RayOutcomes, Rays, sample_rays, trace_outcomes
+from .diagnostics import PassageClosedWarning, check_passage, leak_report
 
 __all__ = [
     "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
@@ -36,4 +37,5 @@ __all__ = [
 ]
 
 __all__ += ["RayHits", "RayScene", "VoxelGrid", "estimate_bytes", "keep_reachable", "suggest_resolution", "voxelize"]
-__all__ += ["RayOutcomes", "Rays", "sample_rays", "samples", "trace_outcomes"]
+__all__ += ["PassageClosedWarning", "RayOutcomes", "Rays", "check_passage", "leak_report",
+            "sample_rays", "samples", "trace_outcomes"]

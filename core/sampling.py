@@ -185,7 +185,9 @@ def _first_hops(result, start: int, goal: int) -> list:
                 q.append(nb)
     if start not in dist:
         raise ValueError(f"the target's region {goal} cannot be reached from the origin's region "
-                         f"{start} through portals")
+                         f"{start} through portals: the passage between them may have closed at this "
+                         "voxel size (a gap needs at least 2 voxels); try a finer grid "
+                         "(core.diagnostics.check_passage suggests a resolution)")
     return [nb for nb in result.regions[start - 1].neighbours if dist.get(nb) == dist[start] - 1]
 
 
