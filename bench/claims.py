@@ -130,18 +130,17 @@ def main(argv=None):
             print(f"\n**{case.name}** - {case.claim}. Grid {info['shape']}, voxel "
                   f"{info['voxel_size']:.3f} m, {info['regions']} regions, {info['portals']} portals; "
                   f"route origin -> target: {len(info['route']) - 1} portal(s).\n")
-            print("| strategy | rays | exit rate | reach rate (room) | reach rate (region) | hit geometry first | note |")
-            print("|---|---|---|---|---|---|---|")
+            print("| strategy | rays | exit rate | reach rate (room) | reach rate (region) | hit geometry first | sampling ms | note |")
+            print("|---|---|---|---|---|---|---|---|")
             for r in rows:
                 print(f"| {r['strategy']} | {r['rays']} | {r['exit']:.2f} | {r['reach']:.2f} | {r['reach_region']:.2f} | "
-                      f"{r['hit_first']:.2f} | {r['error']} |")
+                      f"{r['hit_first']:.2f} | {1000 * r['seconds']:.1f} | {r['error']} |")
         else:
             print(f"\n{head}\n  claim: {case.claim}")
-            print(f"  {'strategy':<18} {'rays':>5} {'exit':>6} {'reach':>6} {'region':>6} {'hit1st':>6}")
+            print(f"  {'strategy':<18} {'rays':>5} {'exit':>6} {'reach':>6} {'region':>6} {'hit1st':>6} {'ms':>6}")
             for r in rows:
                 print(f"  {r['strategy']:<18} {r['rays']:>5} {r['exit']:>6.2f} {r['reach']:>6.2f} "
-                      f"{r['reach_region']:>6.2f} "
-                      f"{r['hit_first']:>6.2f}  {r['error']}")
+                      f"{r['reach_region']:>6.2f} {r['hit_first']:>6.2f} {1000 * r['seconds']:>6.1f}  {r['error']}")
     return 0
 
 
