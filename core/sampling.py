@@ -211,6 +211,54 @@ def _route_portals(result, start, goal, hop):
     return np.array(sorted(index[p] for p in pairs), np.int64)
 
 
+def _geometric_route_portals(result, grid, origin, target, start, goal, hop, slack):
+    """Portals of the ``hop``-th step of the geometrically shortest routes origin -> target.
+
+    A route is a chain of portals, each entered from the region the previous one led into; its
+    length is origin -> first portal centroid -> ... -> last portal centroid -> target, in world
+    units. Every first portal whose best route is within ``(1 + slack)`` of the shortest is kept
+    (so two column gaps of the same length both count), and the ``hop``-th portal of each.
+    """
+    import heapq
+
+    cent = np.array([portal_centroid(p, grid) for p in result.portals])
+    by_region = {}
+    for i, p in enumerate(result.portals):
+        for r in p.regions:
+            by_region.setdefault(r, []).append(i)
+    o, t = np.asarray(origin, float), np.asarray(target, float)
+    heap = []
+    for i in by_region.get(start, []):
+        nxt = result.portals[i].regions[0] + result.portals[i].regions[1] - start
+        heapq.heappush(heap, (float(np.linalg.norm(cent[i] - o)), (i,), nxt))
+    best_state, best_first = {}, {}
+    while heap:
+        d, path, region = heapq.heappop(heap)
+        key = (path[-1], region)
+        if key in best_state:
+            continue
+        best_state[key] = d
+        if region == goal:
+            total = d + float(np.linalg.norm(cent[path[-1]] - t))
+            if path[0] not in best_first or total < best_first[path[0]][0]:
+                best_first[path[0]] = (total, path)
+            continue
+        for j in by_region.get(region, []):
+            if j == path[-1]:
+                continue
+            nr = result.portals[j].regions[0] + result.portals[j].regions[1] - region
+            if (j, nr) not in best_state:
+                heapq.heappush(heap, (d + float(np.linalg.norm(cent[j] - cent[path[-1]])), path + (j,), nr))
+    if not best_first:
+        raise ValueError(f"the target's region {goal} cannot be reached from the origin's region "
+                         f"{start} through portals: the passage between them may have closed at this "
+                         "voxel size (a gap needs at least 2 voxels); try a finer grid "
+                         "(core.diagnostics.check_passage suggests a resolution)")
+    shortest = min(v[0] for v in best_first.values())
+    paths = [v[1] for v in best_first.values() if v[0] <= (1 + slack) * shortest]
+    return np.array(sorted({p[min(hop, len(p)) - 1] for p in paths}), np.int64)
+
+
 # ----------------------------------------------------------------------------- 3-D DDA
 
 def _walk(shape, g0, vs, o, d, tend, visit):
@@ -337,7 +385,7 @@ def _direction_pdf(o, d, centres, axis, area, face_prob):
 
 def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=None,
                 visibility=False, seed=None, *, weight="area", normal=None, hemisphere="cosine",
-                scene=None, hop=1) -> Rays:
+                scene=None, hop=1, route_by="length") -> Rays:
     """Sample ``n`` rays from a world point, locally or through opening portals.
 
     Parameters
@@ -351,8 +399,9 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
         Portal strategy: aim every ray through ``result.portals[portal]`` (the paper's Fig. 8).
     target : (3,) world point or None
         Portal strategy: aim through the origin region's portals that begin a shortest route
-        (fewest portals) to the target's region, area-weighted. With neither ``portal`` nor
-        ``target``, all the origin region's portals are used, area-weighted (Fig. 7).
+        to the target's region in the region graph, area-weighted (see ``route_by``). With
+        neither ``portal`` nor ``target``, all the origin region's portals are used,
+        area-weighted (Fig. 7).
     visibility : bool
         Portal strategy: sample only portal faces whose centre is visible from the origin
         (through empty voxels, or against ``scene`` triangles when given).
@@ -367,6 +416,9 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
     hop : int, with ``target``: aim at the portals of the ``hop``-th step of the shortest routes
         (1 = the origin region's own portals, the default; 2 = the far side of the first
         region on the way, which for a narrow passage region is the passage's exit).
+    route_by : {"length", "portals"}, with ``target``: shortest by world length (origin ->
+        portal centroids -> target; every first portal within 15% of the shortest is kept), or by
+        the number of portals crossed (every first hop of a fewest-portals route).
 
     Returns
     -------
@@ -383,6 +435,8 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
         raise ValueError(f"strategy must be one of {STRATEGIES}; got {strategy!r}")
     if weight not in WEIGHTS:
         raise ValueError(f"weight must be one of {WEIGHTS}; got {weight!r}")
+    if route_by not in ("length", "portals"):
+        raise ValueError(f"route_by must be 'length' or 'portals'; got {route_by!r}")
     if hemisphere not in HEMISPHERES:
         raise ValueError(f"hemisphere must be one of {HEMISPHERES}; got {hemisphere!r}")
     n = int(n)
@@ -418,7 +472,10 @@ def sample_rays(result, grid, origin, n, strategy="local", portal=None, target=N
             goal = region_of(result, grid, target)
             if goal == region:
                 raise ValueError(f"the target lies in the origin's region {region}; nothing to pass through")
-            chosen = _route_portals(result, region, goal, int(hop))
+            if route_by == "portals":
+                chosen = _route_portals(result, region, goal, int(hop))
+            else:
+                chosen = _geometric_route_portals(result, grid, o, target, region, goal, int(hop), 0.15)
 
     centres, axis, area, owner = [], [], [], []
     for i in chosen:

@@ -56,16 +56,15 @@ def test_under_the_table_portal_rays_leave_local_rays_hit_the_table():
 
 def test_corridor_portal_rays_leave_local_rays_rarely_do():
     r = rows("corridor:corridor")
-    assert r["portal"]["exit"] >= 0.75 and r["portal+visibility"]["exit"] == 1.0
-    assert r["local"]["exit"] <= 0.1
+    assert r["portal"]["exit"] >= 0.9 and r["local"]["exit"] <= 0.1
     # reaching the hall itself is harder: the first portal is on the corridor side of the exit
-    assert r["portal hop 2"]["reach"] >= 0.2 and r["local"]["reach"] <= 0.05
-    assert r["portal"]["reach"] > r["local"]["reach"]
+    assert r["portal"]["reach"] >= 0.2 and r["local"]["reach"] <= 0.05     # measured 0.27-0.35
+    assert r["portal hop 2"]["reach"] >= 0.45                              # measured 0.56-0.62
 
 
 def test_church_portal_toward_the_aisle_reaches_it():
     r = rows("church:nave")
-    assert r["portal"]["reach"] >= 0.5 and r["portal+visibility"]["reach"] >= 0.9
+    assert r["portal"]["reach"] >= 0.6 and r["portal hop 2"]["reach"] >= 0.9   # measured 0.75-0.80, 0.98
     assert r["local"]["reach"] <= 0.2
 
 

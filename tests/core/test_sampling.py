@@ -136,14 +136,15 @@ def test_portal_pdf_integrates_to_the_portals_solid_angle(two_rooms, weight):
     assert est == pytest.approx(ref, rel=0.05)
 
 
-def test_target_aims_at_the_first_hop_of_the_route():
+@pytest.mark.parametrize("route_by", ["length", "portals"])
+def test_target_aims_at_the_first_hop_of_the_route(route_by):
     g, res, _ = rooms(widths=(8, 8, 8), door=2)
     a = sampling.region_of(res, g, centre(g, 4, 4, 4))
     c = sampling.region_of(res, g, centre(g, 22, 4, 4))
     path = sampling.route(res, a, c)
     assert path[0] == a and path[-1] == c and len(path) >= 3
     rays = core.sample_rays(res, g, centre(g, 4, 4, 4), 200, strategy="portal",
-                            target=centre(g, 22, 4, 4), seed=6)
+                            target=centre(g, 22, 4, 4), seed=6, route_by=route_by)
     for i in np.unique(rays.portal):
         assert set(res.portals[i].regions) == {a, path[1]}
 
@@ -230,6 +231,8 @@ def test_clear_errors(two_rooms):
         core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="bdpt")
     with pytest.raises(ValueError, match="not both"):
         core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="portal", portal=0, target=centre(g, 16, 4, 4))
+    with pytest.raises(ValueError, match="route_by"):
+        core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="portal", target=centre(g, 16, 4, 4), route_by="x")
     with pytest.raises(ValueError, match="portal must be an index"):
         core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="portal", portal=99)
     one = np.ones((6, 6, 6), bool)

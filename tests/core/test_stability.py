@@ -118,13 +118,13 @@ def test_small_rotations_keep_the_major_portal(name, passage, n, a, b):
 
 
 @pytest.mark.xfail(strict=True, reason="known weakness: turning the 12 m corridor by 1 degree makes its "
-                   "walls staircases; the labeling then runs a large portal through the exit "
-                   "(measured: centroid moves ~46 voxels, area x25)")
-def test_small_rotation_of_the_corridor_keeps_its_exit_portal():
+                   "walls staircases; the opening ripples along it and the labeling runs a larger "
+                   "portal through the middle exit (measured: centroid moves ~7 voxels, area x2.4)")
+def test_small_rotation_of_the_corridor_keeps_its_middle_exit_portal():
     s = samples.corridor()
-    ref_c, ref_a = passage_portal(s, *_pass(s, 124), "exit_1")
+    ref_c, ref_a = passage_portal(s, *_pass(s, 124), "exit_2")
     grid, res, fwd, back = analyse(s, 124, angle=1.0)
-    c, area = passage_portal(s, grid, res, fwd, back, "exit_1")
+    c, area = passage_portal(s, grid, res, fwd, back, "exit_2")
     assert np.linalg.norm(c - ref_c) <= 2 * grid.voxel_size and 0.5 <= area / ref_a <= 2.0
 
 
@@ -174,12 +174,23 @@ def test_open_real_mesh_leak_is_reported():
 
 def test_detached_forest_parts_are_reassigned_and_regions_stay_connected():
     import cc3d
-    s = samples.church()
-    grid = core.voxelize(s.vertices, s.triangles, resolution=136, fill=True)
+    path = "/work/shared/scenes/oa_rpg3dm2/oa_rpg3dm2.obj"
+    try:
+        from bench.sweep import read_obj
+        v, t = read_obj(path)
+    except FileNotFoundError:
+        pytest.skip("shared scenes not present")
+    grid = core.voxelize(v, t, resolution=64)
     res = core.analyze(grid.solid)
-    assert res.stats["detached_parts"] > 0 and res.stats["reassigned_voxels"] > 0
+    assert res.stats["detached_parts"] > 0 and res.stats["reassigned_voxels"] > 0   # 3 parts, 20 voxels
     lab = res.labels
     for r in res.regions:
-        m = lab == r.label
         if r.voxel_count > 1:
-            assert cc3d.connected_components(m, connectivity=6).max() == 1, r.label
+            assert cc3d.connected_components(lab == r.label, connectivity=6).max() == 1, r.label
+
+
+def test_sample_scenes_need_no_reassignment_at_claim_resolutions():
+    for name, n in (("ajar_door", 112), ("corridor", 124), ("church", 136)):
+        s = samples.sample_scene(name)
+        res = core.analyze(core.voxelize(s.vertices, s.triangles, resolution=n, fill=True).solid)
+        assert res.stats["detached_parts"] == 0, name
