@@ -229,6 +229,25 @@ COLUMNS = ("scene resolution shape voxel_size t_voxelize t_distance t_opening t_
            "note").split()
 
 
+def _parse(row):
+    out = {}
+    for k, v in row.items():
+        try:
+            out[k] = int(v) if k in ("resolution", "regions", "portals", "reassigned_voxels",
+                                     "detached_parts") else (v if k in ("scene", "shape", "note") else float(v))
+        except ValueError:
+            out[k] = float("nan") if k not in ("scene", "shape", "note") else v
+    return out
+
+
+def _write(path, rows):
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
 def charts(rows, out):
     import matplotlib
     matplotlib.use("Agg")
@@ -268,18 +287,26 @@ def main(argv=None):
     ap.add_argument("--resolutions", type=int, nargs="+", default=[32, 48, 64, 96, 128, 192, 256, 384])
     ap.add_argument("--scenes", nargs="+", default=list(samples.SAMPLE_NAMES) + list(REAL))
     ap.add_argument("--out", default="docs")
+    ap.add_argument("--max-voxels", type=float, default=30e6,
+                    help="skip grids with more voxels than this (estimated from the bounds)")
+    ap.add_argument("--append", action="store_true",
+                    help="keep the rows of other scenes already in the CSV")
     args = ap.parse_args(argv)
-    rows = []
-    for name in args.scenes:
-        print(name, flush=True)
-        rows += run(name, sorted(args.resolutions))
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "sweep.csv")
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
+    rows = []
+    if args.append and os.path.exists(path):
+        with open(path) as fh:
+            rows = [_parse(r) for r in csv.DictReader(fh) if r["scene"] not in args.scenes]
+    for name in args.scenes:
+        print(name, flush=True)
+        res = sorted(args.resolutions)
+        if args.max_voxels:
+            v, _, _, _ = load(name)
+            ext = v.max(0) - v.min(0)
+            res = [n for n in res if np.prod(np.ceil(ext / (ext.max() / n)) + 2) <= args.max_voxels]
+        rows += run(name, res)
+        _write(path, rows)     # after each scene, so an interrupted sweep keeps what it measured
     print(path)
     for f in charts(rows, args.out):
         print(f)
