@@ -39,8 +39,9 @@ def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
             f"{bad} triangle(s) use vertex indices outside 0..{v.shape[0] - 1} "
             f"(found {lo if lo < 0 else hi}); the face list does not match the vertex list"
         )
-    used = v[np.unique(t)]
-    finite = np.isfinite(used).all(axis=1)
+    if np.isfinite(v).all():
+        return v, t
+    finite = np.isfinite(v[np.unique(t)]).all(axis=1)  # unused bad vertices do no harm
     if not finite.all():
         raise ValueError(
             f"{int((~finite).sum())} vertex position(s) used by the triangles are NaN or infinite; "
@@ -49,9 +50,19 @@ def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
     return v, t
 
 
-def degenerate(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+def corner_columns(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Triangle corners as a C-contiguous (3 coordinates, 3 corners, m) array: every
+    ``[coordinate, corner]`` column is contiguous, which keeps per-triangle arithmetic fast."""
+    return np.take(np.ascontiguousarray(vertices.T), np.ascontiguousarray(triangles.T), axis=1)
+
+
+def degenerate(vertices: np.ndarray, triangles: np.ndarray, corners=None) -> np.ndarray:
     """Bool (m,): triangles with (numerically) zero area, which cover nothing."""
-    a, b, c = (vertices[triangles[:, k]] for k in range(3))
-    area2 = np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    longest2 = np.max([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1), ((a - c) ** 2).sum(1)], axis=0)
-    return ~(area2 > DEGENERATE_RELATIVE_AREA * longest2)
+    c = corner_columns(vertices, triangles) if corners is None else corners
+    corner = c.transpose(1, 0, 2)  # [corner, coordinate, triangle]; columns stay contiguous
+    e1, e2, e3 = corner[1] - corner[0], corner[2] - corner[0], corner[2] - corner[1]
+    area2 = np.zeros(e1.shape[1])  # |e1 x e2|^2, (twice the area)^2
+    for i, j in ((1, 2), (2, 0), (0, 1)):
+        area2 += (e1[i] * e2[j] - e1[j] * e2[i]) ** 2
+    longest2 = np.maximum(np.maximum((e1 * e1).sum(0), (e2 * e2).sum(0)), (e3 * e3).sum(0))
+    return ~(area2 > (DEGENERATE_RELATIVE_AREA * longest2) ** 2)
