@@ -284,10 +284,10 @@ def charts(rows, out):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--resolutions", type=int, nargs="+", default=[32, 48, 64, 96, 128, 192, 256, 384])
+    ap.add_argument("--resolutions", type=int, nargs="+", default=[32, 48, 64, 96, 128, 192, 256, 384, 512])
     ap.add_argument("--scenes", nargs="+", default=list(samples.SAMPLE_NAMES) + list(REAL))
     ap.add_argument("--out", default="docs")
-    ap.add_argument("--max-voxels", type=float, default=30e6,
+    ap.add_argument("--max-voxels", type=float, default=60e6,
                     help="skip grids with more voxels than this (estimated from the bounds)")
     ap.add_argument("--append", action="store_true",
                     help="keep the rows of other scenes already in the CSV")
