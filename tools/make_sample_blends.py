@@ -1,6 +1,11 @@
 """Write the sample scenes (core/samples.py) as compressed .blend files with a camera and a light.
 
     python -m tools.make_sample_blends [--out sample_blends] [--only ajar_door ...]
+    tools/blender_root.sh exec blender -b --factory-startup --python tools/make_sample_blends.py -- [--out ...]
+
+The committed files are written by the second form, Blender 4.3 (the test tier's binary):
+Blender 5.x opens 4.3 files, but 4.3 cannot open files saved by bpy 5.0 (it falls back to
+its startup scene), so files saved by the PyPI bpy would only work in Blender 5.
 
 Geometry comes from the bpy-free :mod:`core.samples`, so the core tests and these files share
 one source; a test rebuilds the files and compares them with the committed ones.
@@ -15,9 +20,15 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import importlib.util
 
-from core import samples  # noqa: E402
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Load core/samples.py by path: it needs only NumPy, while importing the core package would
+# need connected-components-3d, which a stock Blender does not have.
+_spec = importlib.util.spec_from_file_location("openportals_samples", os.path.join(_ROOT, "core", "samples.py"))
+samples = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = samples  # dataclasses look their module up by name
+_spec.loader.exec_module(samples)
 
 
 def _look_at_euler(eye, target):
@@ -62,6 +73,8 @@ def build_blend(scene: samples.SampleScene, path: str) -> str:
     bpy.context.scene["openportals_params"] = repr(scene.params)
 
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    if os.path.exists(path):
+        os.remove(path)  # no .blend1 backup beside the committed file
     bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(path), compress=True)
     return path
 
@@ -70,6 +83,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="sample_blends", help="output folder")
     ap.add_argument("--only", nargs="*", choices=samples.SAMPLE_NAMES, default=None)
+    if argv is None:
+        argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
+        if "--" not in sys.argv and any(a.endswith(".blend") or a == "--python" for a in sys.argv):
+            argv = []  # run inside Blender without our own arguments
     args = ap.parse_args(argv)
     for name in args.only or samples.SAMPLE_NAMES:
         path = os.path.join(args.out, f"{name}.blend")
