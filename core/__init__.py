@@ -12,6 +12,11 @@ data flows through them:
 the grid the stages read; :class:`RayScene` casts rays at a mesh (Embree via embreex, or NumPy).
 
 :func:`analyze` runs them all and is what the add-on, the command line and the tests call.
+
+After the analysis: :func:`sample_rays` (local or through portals, with solid-angle pdfs) and
+:func:`trace_outcomes` (what each ray does against the real triangles) - Section 4;
+:func:`check_passage` and :func:`leak_report` say where the method fails (closed gaps, leaks);
+:mod:`core.samples` holds the sample scenes as plain arrays.
 """
 
 from .distance import chessboard_distance
