@@ -18,7 +18,7 @@ class OpeningForest:
     ----------
     opening : (nx, ny, nz) unsigned integer array, voxels
         Ω∞(x): the radius of the largest maximal ball containing x; 0 on S.
-    forest : (nx, ny, nz) int64 array
+    forest : (nx, ny, nz) int32 array (int64 for grids of 2**31 voxels or more)
         Flat C-order index of the parent Ωf(x). ``forest[x] == x`` for roots
         (Ω∞(x) = D∞(x)) and for scene voxels.
     """
@@ -118,20 +118,13 @@ def _dilate_axis(rad: np.ndarray, rmax: int):
     n = rad.shape[0]
     r2 = rad.reshape(n, -1)
     bits, kdt = _key_dtype(n, rmax)
-    pos = np.arange(n, dtype=kdt)[:, None]
-    keys = np.left_shift(r2, bits, dtype=kdt, casting="unsafe")
-    keys |= pos
-    fwd = _half_pass(keys, r2)
-    # The other half is the same sweep on the reversed lines, with positions counted from
-    # the far end, so that there too the maximum picks the nearest of equal balls.
-    # (Contiguous copies keep the flat index arithmetic of the scatter simple.) Its last
-    # sweep merges the two halves plane by plane, while the planes are in cache.
-    r_rev = r2[::-1].copy()
-    np.left_shift(r_rev, bits, out=keys, casting="unsafe")
-    keys |= pos
+    fwd = _half_pass(r2, bits, kdt)
+    # The other half is the same sweep on the reversed lines (a view), with positions
+    # counted from the far end, so that there too the maximum picks the nearest of equal
+    # balls. Its last sweep merges the two halves plane by plane, while they are in cache.
     out_r = np.empty(r2.shape, np.int16)
     out_src = np.empty(r2.shape, np.int16)
-    _half_pass(keys, r_rev, merge=(fwd, bits, out_r, out_src))
+    _half_pass(r2[::-1], bits, kdt, merge=(fwd, out_r, out_src))
     return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
 
 
@@ -160,43 +153,47 @@ def _merge_plane(f, b, i, k, mask, bits, out_r, out_src, t):
     np.add(jf, jb, out=out_src)
 
 
-def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
-    """``out[i] = max {keys[j] : j <= i < j + r[j]}`` along axis 0 of (n, P) arrays.
+def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
+    """``out[i] = max {key[j] : j <= i < j + r[j]}`` along axis 0 of an (n, P) array.
 
-    ``r`` must be 1-Lipschitz along axis 0; ``keys[j]`` must order like ``r[j]``. Both
-    C-contiguous. Returns a new (n, P) array; or, given ``merge = (forward, bits, out_r,
-    out_src)`` (this being the backward half on reversed lines), merges each finished
-    plane with the forward half into ``out_r`` and ``out_src`` and returns None.
+    ``key[j] = (r[j] << bits) | j`` (dtype ``kdt``) orders balls by radius, then by
+    position. ``r`` (int16, rows contiguous; it may be a reversed view) must be
+    1-Lipschitz along axis 0. Returns a new (n, P) array of keys; or, given ``merge =
+    (forward, out_r, out_src)`` (this being the backward half, on reversed lines), merges
+    each finished plane with the forward half into ``out_r`` and ``out_src``.
 
     Block structure: a block opens at the first voxel not covered by the ball that
     opened the previous block, so every ball alive at ``i`` either lies in ``i``'s block
     (a running maximum since the block opened) or in the block before, which it
     outlives; those are collected where they die and spread back by a running maximum.
     """
-    n, p = keys.shape
-    kdt = keys.dtype
+    n, p = r.shape
     best = np.empty((n, p), kdt)
-    opens = np.empty((n, p), bool)  # a block opens here
+    key = np.empty(p, kdt)
+    stays = np.empty((n, p), bool)  # False where a block opens
     outlive = np.empty((n, p), bool)  # the ball outlives its block and may matter after it
     block_end = np.zeros(p, np.int16)  # where the ball that opened the current block ends
     end = np.empty(p, np.int16)
     end_prev = np.full(p, -1, np.int16)
     nxt = np.empty(p, np.int16)
-    cont = np.empty(p, bool)
+    new = np.empty(p, bool)
     t = np.empty(p, bool)
     zero = np.zeros(p, kdt)
     for k in range(n):
         rk = r[k]
         np.add(rk, k, out=end)
-        new = opens[k]
-        np.less_equal(block_end, k, out=new)
-        np.logical_not(new, out=cont)
-        np.maximum(end, k + 1, out=nxt)
-        np.multiply(nxt, new, out=nxt)
+        cont = stays[k]
+        np.greater(block_end, k, out=cont)
+        np.logical_not(cont, out=new)
+        # A new block ends where its first ball ends (a scene voxel, end = k, is a block
+        # of its own: the next voxel opens the next block).
+        np.multiply(end, new, out=nxt)
         np.maximum(block_end, nxt, out=block_end)
+        np.left_shift(rk, bits, out=key, casting="unsafe")
+        key |= k
         bk = best[k]
         np.multiply(best[k - 1] if k else zero, cont, out=bk)
-        np.maximum(bk, keys[k], out=bk)
+        np.maximum(bk, key, out=bk)
         # A ball outlives its block when it ends after the next block opens; of a run of
         # balls with the same end only the first (the largest) can matter.
         o = outlive[k]
@@ -206,30 +203,33 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
         np.less(block_end, n, out=t)  # a next block exists on this line
         o &= t
         end_prev, end = end, end_prev
-    # ... and only if no later ball of its block is at least as large (that one lives longer).
+    # ... and only if no later ball of its block is at least as large (that one lives
+    # longer). Each ball that still outlives is dropped where it dies, in the next block.
+    late = np.zeros((n, p), kdt)
     run = zero.copy()
     for k in range(n - 1, -1, -1):
-        np.greater(keys[k], run, out=t)
-        outlive[k] &= t
-        np.maximum(run, keys[k], out=run)
-        np.logical_not(opens[k], out=cont)
-        np.multiply(run, cont, out=run)
-    # Each outliving ball is dropped where it dies, inside the next block.
-    flat = np.flatnonzero(outlive)
+        kk = key
+        np.left_shift(r[k], bits, out=kk, casting="unsafe")
+        kk |= k
+        o = outlive[k]
+        np.greater(kk, run, out=t)
+        o &= t
+        np.maximum(run, kk, out=run)
+        np.multiply(run, stays[k], out=run)
+        idx = np.flatnonzero(o)
+        if idx.size:
+            dies = r[k][idx] + (k - 1)
+            vals = kk[idx]
+            inside = dies < n  # distinct ends give distinct places
+            late[dies[inside], idx[inside]] = vals[inside]
+            if not inside.all():  # balls that run off the line die at its last voxel (in the next block)
+                off = ~inside
+                np.maximum.at(late[n - 1], idx[off], vals[off])
     del outlive
-    late = np.zeros((n, p), kdt)
-    if flat.size:
-        vals = keys.reshape(-1)[flat]
-        flat += (r.reshape(-1)[flat].astype(np.intp) - 1) * p
-        inside = flat < n * p  # distinct ends give distinct places
-        late.reshape(-1)[flat[inside]] = vals[inside]
-        off = ~inside  # balls that run off the end of the line die at its last voxel (in the next block)
-        if off.any():
-            np.maximum.at(late[n - 1], flat[off] % p, vals[off])
     # Backward running maximum of the late balls, restarting at each block start.
     run[...] = 0
     if merge is not None:
-        fwd, bits, out_r, out_src = merge
+        fwd, out_r, out_src = merge
         mask = (1 << bits) - 1
         tmp = tuple(np.empty(p, np.int16) for _ in range(4)) + tuple(np.empty(p, bool) for _ in range(3))
     for k in range(n - 1, -1, -1):
@@ -239,8 +239,7 @@ def _half_pass(keys: np.ndarray, r: np.ndarray, merge=None) -> np.ndarray:
             i = n - 1 - k
             _merge_plane(fwd[i], best[k], i, k, mask, bits, out_r[i], out_src[i], tmp)
         if k:
-            np.logical_not(opens[k], out=cont)
-            np.multiply(run, cont, out=run)
+            np.multiply(run, stays[k], out=run)
     return None if merge is not None else best
 
 
@@ -252,21 +251,22 @@ def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
     along z from (c0, c1, c2).
     """
     n0, n1, n2 = opening.shape
-    i1 = np.arange(n1, dtype=np.int64).reshape(1, n1, 1)
-    i2 = np.arange(n2, dtype=np.int64).reshape(1, 1, n2)
-    forest = src.pop(0).astype(np.int64)  # c0, natural layout (pass along x had x first)
+    idx = np.int32 if opening.size < 2**31 else np.int64
+    i1 = np.arange(n1, dtype=idx).reshape(1, n1, 1)
+    i2 = np.arange(n2, dtype=idx).reshape(1, 1, n2)
+    forest = src.pop(0).astype(idx)  # c0, natural layout (pass along x had x first)
     c0 = forest.astype(np.uint16)
     # c1 = src1[x1, c0, x2]
     forest *= n2
     forest += i1 * (n0 * n2) + i2
     c1 = src.pop(1).reshape(-1)[forest]
     # c2 = src2[x2, c0, c1]
-    np.multiply(c0, n1, out=forest, dtype=np.int64, casting="unsafe")
+    np.multiply(c0, n1, out=forest, dtype=idx, casting="unsafe")
     forest += c1
     forest += i2 * (n0 * n1)
     c2 = src.pop(2).reshape(-1)[forest]
     # flat index (c0 * n1 + c1) * n2 + c2
-    np.multiply(c0, n1, out=forest, dtype=np.int64, casting="unsafe")
+    np.multiply(c0, n1, out=forest, dtype=idx, casting="unsafe")
     del c0
     forest += c1
     del c1
@@ -274,5 +274,5 @@ def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
     forest += c2
     del c2
     root = np.flatnonzero(opening.reshape(-1) == dist.reshape(-1))  # includes S, where both are 0
-    forest.reshape(-1)[root] = root
+    forest.reshape(-1)[root] = root.astype(idx)
     return forest
