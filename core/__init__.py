@@ -12,6 +12,11 @@ data flows through them:
 the grid the stages read; :class:`RayScene` casts rays at a mesh (Embree via embreex, or NumPy).
 
 :func:`analyze` runs them all and is what the add-on, the command line and the tests call.
+
+After the analysis: :func:`sample_rays` (local or through portals, with solid-angle pdfs) and
+:func:`trace_outcomes` (what each ray does against the real triangles) - Section 4;
+:func:`check_passage` and :func:`leak_report` say where the method fails (closed gaps, leaks);
+:mod:`core.samples` holds the sample scenes as plain arrays.
 """
 
 from .distance import chessboard_distance
@@ -25,6 +30,11 @@ from .budget import estimate_bytes, suggest_resolution
 from .raytrace import RayHits, RayScene
 from .voxelize import VoxelGrid, keep_reachable, voxelize
 
+# --- sample scenes and ray sampling (issue 5) ---
+from . import samples
+from .sampling import RayOutcomes, Rays, sample_rays, trace_outcomes
+from .diagnostics import PassageClosedWarning, check_passage, leak_report
+
 __all__ = [
     "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
     "analyze", "chessboard_distance", "extract_portals", "forest_labeling", "forest_roots",
@@ -32,3 +42,5 @@ __all__ = [
 ]
 
 __all__ += ["RayHits", "RayScene", "VoxelGrid", "estimate_bytes", "keep_reachable", "suggest_resolution", "voxelize"]
+__all__ += ["PassageClosedWarning", "RayOutcomes", "Rays", "check_passage", "leak_report",
+            "sample_rays", "samples", "trace_outcomes"]
