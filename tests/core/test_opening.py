@@ -88,3 +88,18 @@ def test_opening_of_a_box_room_is_its_half_width():
     s[1:-1, 1:-1, 1:-1] = False  # interior 10 x 7 x 5
     om = core.opening_forest(core.chessboard_distance(s)).opening
     assert set(np.unique(om[~s])) == {3}  # the largest cube fitting the 5-voxel axis has radius 3
+
+
+def test_wide_keys_give_the_same_result(monkeypatch):
+    """Grids with large balls or long axes use 32-bit keys; the small test grids never would,
+    so force them here and check the same oracle."""
+    import core.opening as op
+
+    narrow = op._key_dtype
+    monkeypatch.setattr(op, "_key_dtype", lambda n, rmax: (narrow(n, rmax)[0] + 7, np.uint32))
+    n = 0
+    for kind, solid in grids.cases(600, seed=23):
+        if solid.any():
+            _check(solid, "empty")
+            n += 1
+    assert n > 500
