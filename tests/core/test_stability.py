@@ -194,3 +194,17 @@ def test_sample_scenes_need_no_reassignment_at_claim_resolutions():
         s = samples.sample_scene(name)
         res = core.analyze(core.voxelize(s.vertices, s.triangles, resolution=n, fill=True).solid)
         assert res.stats["detached_parts"] == 0, name
+
+
+# ------------------------------------------------------------------ long grids (found by the sweep)
+
+@pytest.mark.xfail(strict=True, reason="core regression on main d23c408 (opening sweeps per plane): on a "
+                   "grid longer than 512 voxels along x, opening_forest returns 65535 where the opening "
+                   "is at most the largest distance; the corridor at resolution 512 then hangs in "
+                   "forest_labeling. Remove this marker when fixed.")
+def test_opening_never_exceeds_the_largest_distance_on_long_grids():
+    a = np.zeros((513, 8, 8), bool)
+    a[0] = a[-1] = True
+    d = core.chessboard_distance(a, border="empty")
+    of = core.opening_forest(d)
+    assert int(of.opening.max()) <= int(d.max())
