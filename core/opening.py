@@ -193,7 +193,7 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
         # of its own: the next voxel opens the next block).
         np.multiply(end, new, out=nxt)
         np.maximum(block_end, nxt, out=block_end)
-        np.left_shift(rk, bits, out=key, casting="unsafe")
+        np.left_shift(rk, bits, out=key, dtype=kdt, casting="unsafe")
         key |= k
         bk = best[k]
         np.multiply(best[k - 1] if k else zero, cont, out=bk)
@@ -213,7 +213,7 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
     run = zero.copy()
     for k in range(n - 1, -1, -1):
         kk = key
-        np.left_shift(r[k], bits, out=kk, casting="unsafe")
+        np.left_shift(r[k], bits, out=kk, dtype=kdt, casting="unsafe")
         kk |= k
         o = outlive[k]
         np.greater(kk, run, out=t)

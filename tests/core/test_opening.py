@@ -96,7 +96,7 @@ def test_wide_keys_give_the_same_result(monkeypatch):
     import core.opening as op
 
     narrow = op._key_dtype
-    monkeypatch.setattr(op, "_key_dtype", lambda n, rmax: (narrow(n, rmax)[0] + 7, np.uint32))
+    monkeypatch.setattr(op, "_key_dtype", lambda n, rmax: (narrow(n, rmax)[0] + 14, np.uint32))
     n = 0
     for kind, solid in grids.cases(600, seed=23):
         if solid.any():

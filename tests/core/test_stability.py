@@ -198,13 +198,12 @@ def test_sample_scenes_need_no_reassignment_at_claim_resolutions():
 
 # ------------------------------------------------------------------ long grids (found by the sweep)
 
-@pytest.mark.xfail(strict=True, reason="core regression on main d23c408 (opening sweeps per plane): on a "
-                   "grid longer than 512 voxels along x, opening_forest returns 65535 where the opening "
-                   "is at most the largest distance; the corridor at resolution 512 then hangs in "
-                   "forest_labeling. Remove this marker when fixed.")
 def test_opening_never_exceeds_the_largest_distance_on_long_grids():
+    """Found by the sweep: per-plane keys were shifted in 16 bits, so 32-bit keys (long axes,
+    large balls) overflowed and Ω came out as 65535."""
     a = np.zeros((513, 8, 8), bool)
     a[0] = a[-1] = True
     d = core.chessboard_distance(a, border="empty")
     of = core.opening_forest(d)
-    assert int(of.opening.max()) <= int(d.max())
+    assert int(d.max()) == 256
+    np.testing.assert_array_equal(of.opening[1:-1], 256)  # one ball of radius 256 covers the gap
