@@ -16,7 +16,9 @@ the grid the stages read; :class:`RayScene` casts rays at a mesh (Embree via emb
 After the analysis: :func:`sample_rays` (local or through portals, with solid-angle pdfs) and
 :func:`trace_outcomes` (what each ray does against the real triangles) - Section 4;
 :func:`check_passage` and :func:`leak_report` say where the method fails (closed gaps, leaks);
-:mod:`core.samples` holds the sample scenes as plain arrays.
+:mod:`core.samples` holds the sample scenes as plain arrays, :mod:`core.synthetic` synthetic
+grids, :mod:`core.picture` region colours and PNG pictures, :mod:`core.budget` the memory
+figures.
 """
 
 from .distance import chessboard_distance
@@ -24,6 +26,8 @@ from .labeling import ForestLabeling, forest_labeling, forest_roots, opening_lab
 from .opening import OpeningForest, opening_forest
 from .pipeline import AnalysisResult, analyze
 from .portals import Portal, Region, extract_portals, region_graph
+
+from . import budget, picture
 
 # --- rays and voxelization (issue 3) ---
 from .budget import estimate_bytes, suggest_resolution

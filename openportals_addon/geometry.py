@@ -181,14 +181,12 @@ def overlay_polygons(solid, labels, origin, voxel_size) -> Polygons:
 def region_colors(count: int, seed: int = 0) -> np.ndarray:
     """``count + 1`` distinct RGBA colours (linear), row 0 (scene / no region) grey.
 
-    Hues follow the golden ratio so neighbouring labels differ strongly.
+    The core's palette (:func:`core.picture.region_colours`, sRGB, golden-ratio hues), so
+    Blender's overlay and the core's pictures colour a region alike.
     """
-    i = np.arange(count + 1, dtype=np.float64)
-    h = (i * 0.618033988749895 + 0.13 + seed * 0.1) % 1.0
-    s = 0.55 + 0.35 * ((i * 0.37) % 1.0)
-    val = 0.75 + 0.2 * ((i * 0.71) % 1.0)
-    k = (np.stack([5.0, 3.0, 1.0])[None, :] + h[:, None] * 6.0) % 6.0
-    rgb = val[:, None] - val[:, None] * s[:, None] * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
+    from ._core import core
+
+    rgb = core.picture.region_colours(count, seed=7 + seed).astype(np.float64) / 255.0
     rgb = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)  # sRGB -> linear
     out = np.concatenate([rgb, np.ones((count + 1, 1))], 1)
     out[0] = (0.5, 0.5, 0.5, 1.0)
