@@ -36,6 +36,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
 from core import sampling, samples  # noqa: E402
+from core.obj import read_obj  # noqa: E402
 
 SCENES_DIR = "/work/shared/scenes"
 REAL = ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2")
@@ -48,28 +49,11 @@ SAMPLE_CASES = {
 RAYS = 256
 
 
-def read_obj(path):
-    """Positions and faces of a Wavefront OBJ, polygons fan-triangulated."""
-    v, t = [], []
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            p = line.split()
-            if not p:
-                continue
-            if p[0] == "v":
-                v.append([float(x) for x in p[1:4]])
-            elif p[0] == "f":
-                idx = [int(q.split("/")[0]) for q in p[1:]]
-                idx = [i - 1 if i > 0 else len(v) + i for i in idx]
-                t.extend((idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1))
-    return np.array(v, float), np.array(t, np.int64)
-
-
 def load(name):
     if name in samples.SAMPLE_NAMES:
         s = samples.sample_scene(name)
         return s.vertices, s.triangles, s, True
-    v, t = read_obj(os.path.join(SCENES_DIR, name, f"{name}.obj"))
+    v, t, _ = read_obj(os.path.join(SCENES_DIR, name, f"{name}.obj"))
     return v, t, None, False
 
 

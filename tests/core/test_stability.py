@@ -160,8 +160,8 @@ def test_a_missing_ceiling_patch_is_reported_as_a_leak():
 def test_open_real_mesh_leak_is_reported():
     path = "/work/shared/scenes/cornell_box/cornell_box.obj"
     try:
-        from bench.sweep import read_obj
-        v, t = read_obj(path)
+        from core.obj import read_obj
+        v, t, _ = read_obj(path)
     except FileNotFoundError:
         pytest.skip("shared scenes not present")
     grid = core.voxelize(v, t, resolution=40)
@@ -176,8 +176,8 @@ def test_detached_forest_parts_are_reassigned_and_regions_stay_connected():
     import cc3d
     path = "/work/shared/scenes/oa_rpg3dm2/oa_rpg3dm2.obj"
     try:
-        from bench.sweep import read_obj
-        v, t = read_obj(path)
+        from core.obj import read_obj
+        v, t, _ = read_obj(path)
     except FileNotFoundError:
         pytest.skip("shared scenes not present")
     grid = core.voxelize(v, t, resolution=64)
