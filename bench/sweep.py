@@ -57,17 +57,6 @@ def load(name):
     return v, t, None, False
 
 
-def border_leak(solid):
-    """Share of empty voxels 6-connected to the grid border."""
-    import cc3d
-    lab = cc3d.connected_components(~solid, connectivity=6)
-    faces = np.concatenate([lab[0].ravel(), lab[-1].ravel(), lab[:, 0].ravel(), lab[:, -1].ravel(),
-                            lab[:, :, 0].ravel(), lab[:, :, -1].ravel()])
-    out = np.setdiff1d(np.unique(faces), [0])
-    empty = (~solid).sum()
-    return float(np.isin(lab, out).sum() / max(empty, 1))
-
-
 def passage_portals(res, grid, box):
     """Indices of portals with a face centre inside ``box`` (grown by one voxel)."""
     lo, hi = np.asarray(box[0]) - grid.voxel_size, np.asarray(box[1]) + grid.voxel_size
@@ -182,7 +171,7 @@ def run(name, resolutions):
                    voxel_size=float(grid.voxel_size), t_voxelize=t_vox, **{f"t_{k}": sec[k] for k in sec},
                    t_total=t_vox + sum(sec.values()), peak_mb=peak, regions=res.stats["regions"],
                    portals=res.stats["portals"], reassigned_voxels=res.stats["reassigned_voxels"],
-                   detached_parts=res.stats["detached_parts"], leak=border_leak(grid.solid), note="")
+                   detached_parts=res.stats["detached_parts"], leak=core.leak_report(grid)["outside_share"], note="")
         row.update(rates(res, grid, scene, s, is_sample, name))
         if is_sample:
             idx = passage_portals(res, grid, s.passages[SAMPLE_CASES[name][2]])
