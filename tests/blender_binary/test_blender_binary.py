@@ -161,3 +161,19 @@ def test_gui_under_xvfb(blender_root, installed_user, two_rooms_blend, tmp_path)
     if os.environ.get("OPENPORTALS_UPDATE_SCREENSHOT") == "1":
         shutil.copyfile(png, REPO / "docs" / "screenshot_gui.png")
     print("gui", stats, report["steps"])
+
+
+def test_gui_esc_cancels_a_running_extraction(blender_root, installed_user, two_rooms_blend, tmp_path):
+    """Interactive Blender, Esc pressed (Blender's event simulation) while Extract Portals runs
+    modally: the operator stops and every datablock is as it was before."""
+    out = tmp_path / "cancel"
+    proc = blender_root.run(
+        "xvfb-run", "-a", "-s", "-screen 0 1280x800x24 +extension GLX", "blender", two_rooms_blend,
+        "--enable-event-simulate", "--python", HERE / "gui_cancel.py", "--", out,
+        user_resources=installed_user, timeout=240, check=False, OPENPORTALS_MODULE=MODULE)
+    report_path = out / "cancel_report.json"
+    assert report_path.is_file(), f"no report (exit {proc.returncode})\n{proc.stdout[-6000:]}\n{proc.stderr[-6000:]}"
+    report = json.loads(report_path.read_text())
+    assert report["ok"], json.dumps(report, indent=1) + "\n" + proc.stdout[-4000:]
+    assert report["after"] == report["before"] and "OpenPortals" not in report["after"]["collections"]
+    print("cancel", report["steps"])
