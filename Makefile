@@ -26,10 +26,14 @@ test: $(VENV)/.installed $(VENV2)/.installed
 	$(PY) -m pytest -q tests
 	$(PY2) -m pytest -q tests/core
 
-## bench: the benchmarks (installs their own peers)
+## bench: every benchmark (installs their own peers): core vs C++/scipy/PoreSpy, voxelizer vs
+## trimesh, the paper's claims, the resolution sweep (CSV and charts into docs/)
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py
+	$(PY) bench/bench_voxelize.py
+	$(PY) bench/claims.py
+	$(PY) bench/sweep.py --out docs
 
 ## extension: one extension zip per platform (with its wheels) in dist/
 extension: $(VENV)/.installed
