@@ -26,6 +26,10 @@ OPERATOR = os.environ.get("OPENPORTALS_OPERATOR", "openportals.extract")
 TAB = os.environ.get("OPENPORTALS_TAB", "OpenPortals")
 TIMEOUT = float(os.environ.get("OPENPORTALS_GUI_TIMEOUT", "150"))
 HIDE = set(filter(None, os.environ.get("OPENPORTALS_GUI_HIDE", "Ceiling").split(",")))
+# OPENPORTALS_GUI_MODE=cancel (Blender started with --enable-event-simulate): run the extraction
+# at OPENPORTALS_GUI_RESOLUTION, press Esc while it runs, and require the scene to be as before.
+MODE = os.environ.get("OPENPORTALS_GUI_MODE", "smoke")
+RESOLUTION = int(os.environ.get("OPENPORTALS_GUI_RESOLUTION", "384"))
 os.makedirs(OUT, exist_ok=True)
 
 report = {"module": MODULE, "operator": OPERATOR, "steps": [], "ok": False}
@@ -80,7 +84,15 @@ def grab(path):
         return "bpy.ops.screen.screenshot"
 
 
-state = {"step": 0, "t": time.monotonic(), "operator_started": None}
+state = {"step": 0, "t": time.monotonic(), "operator_started": None, "esc": None}
+
+
+def snapshot():
+    """The names of every object, mesh, collection and material: what a cancelled run must keep."""
+    return {"objects": sorted(o.name for o in bpy.data.objects),
+            "meshes": sorted(m.name for m in bpy.data.meshes),
+            "collections": sorted(c.name for c in bpy.data.collections),
+            "materials": sorted(m.name for m in bpy.data.materials)}
 
 
 def operator_running():
@@ -153,6 +165,9 @@ def step():
             return 0.5
         if s == 2:  # run the operator the way the panel's button would
             window, area, region, ui = view3d()
+            if MODE == "cancel":
+                bpy.context.scene.openportals.resolution = RESOLUTION
+                report["before"] = snapshot()
             report["objects_before"] = len(bpy.data.objects)
             module, name = OPERATOR.split(".")
             op = getattr(getattr(bpy.ops, module), name)
@@ -165,7 +180,30 @@ def step():
                 return None
             state["step"] = 3
             state["operator_started"] = time.monotonic()
-            return 0.5
+            return 0.3 if MODE == "cancel" else 0.5
+        if s == 3 and MODE == "cancel":  # press Esc while it runs; it must stop and leave nothing
+            if state["esc"] is None:
+                if not operator_running():
+                    finish(False, "the extraction finished before Esc could be pressed")
+                    return None
+                window = view3d()[0]
+                window.event_simulate(type="ESC", value="PRESS")
+                window.event_simulate(type="ESC", value="RELEASE")
+                state["esc"] = time.monotonic()
+                report["esc_after_s"] = round(state["esc"] - state["operator_started"], 2)
+                log(f"Esc pressed {report['esc_after_s']} s after the start")
+                return 0.2
+            if operator_running():
+                if time.monotonic() - state["esc"] > 60:
+                    finish(False, "still running 60 s after Esc")
+                    return None
+                return 0.2
+            report["stopped_after_s"] = round(time.monotonic() - state["esc"], 2)
+            report["after"] = snapshot()
+            log(f"stopped {report['stopped_after_s']} s after Esc")
+            same = report["after"] == report["before"]
+            finish(same, None if same else "the scene changed")
+            return None
         if s == 3:  # wait for it: a modal operator has finished when it leaves the windows' handlers
             if operator_running():
                 redraw()

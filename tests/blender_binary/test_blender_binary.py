@@ -169,11 +169,13 @@ def test_gui_esc_cancels_a_running_extraction(blender_root, installed_user, two_
     out = tmp_path / "cancel"
     proc = blender_root.run(
         "xvfb-run", "-a", "-s", "-screen 0 1280x800x24 +extension GLX", "blender", two_rooms_blend,
-        "--enable-event-simulate", "--python", HERE / "gui_cancel.py", "--", out,
-        user_resources=installed_user, timeout=240, check=False, OPENPORTALS_MODULE=MODULE)
-    report_path = out / "cancel_report.json"
+        "--enable-event-simulate", "--python", HERE / "gui_smoke.py", "--", out,
+        user_resources=installed_user, timeout=240, check=False, OPENPORTALS_MODULE=MODULE,
+        OPENPORTALS_GUI_MODE="cancel")
+    report_path = out / "gui_report.json"
     assert report_path.is_file(), f"no report (exit {proc.returncode})\n{proc.stdout[-6000:]}\n{proc.stderr[-6000:]}"
     report = json.loads(report_path.read_text())
     assert report["ok"], json.dumps(report, indent=1) + "\n" + proc.stdout[-4000:]
+    assert report["operator_result"] == ["RUNNING_MODAL"]
     assert report["after"] == report["before"] and "OpenPortals" not in report["after"]["collections"]
     print("cancel", report["steps"])
