@@ -37,8 +37,9 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import core  # noqa: E402
 from core import sampling, samples  # noqa: E402
 from core.obj import read_obj  # noqa: E402
+from tests.core.scenes import scenes_dir  # noqa: E402
 
-SCENES_DIR = "/work/shared/scenes"
+SCENES_DIR = str(scenes_dir() or "../shared/scenes")  # shared/ beside the repo, or /work/shared
 REAL = ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2")
 # sample scene -> (claim origin, claim target, passage whose portals are tracked)
 SAMPLE_CASES = {

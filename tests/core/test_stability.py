@@ -157,13 +157,19 @@ def test_a_missing_ceiling_patch_is_reported_as_a_leak():
     assert rep["outside_share"] > 0.5
 
 
+def _shared_scene(name):
+    from core.obj import read_obj
+    from scenes import scene_path
+
+    path = scene_path(name)
+    if path is None:
+        pytest.skip(f"shared scene {name!r} not found in ../shared/scenes or /work/shared/scenes")
+    v, t, _ = read_obj(path)
+    return v, t
+
+
 def test_open_real_mesh_leak_is_reported():
-    path = "/work/shared/scenes/cornell_box/cornell_box.obj"
-    try:
-        from core.obj import read_obj
-        v, t, _ = read_obj(path)
-    except FileNotFoundError:
-        pytest.skip("shared scenes not present")
+    v, t = _shared_scene("cornell_box")
     grid = core.voxelize(v, t, resolution=40)
     centre = (v.min(0) + v.max(0)) / 2
     rep = core.leak_report(grid, {"inside the box": centre})
@@ -174,12 +180,7 @@ def test_open_real_mesh_leak_is_reported():
 
 def test_detached_forest_parts_are_reassigned_and_regions_stay_connected():
     import cc3d
-    path = "/work/shared/scenes/oa_rpg3dm2/oa_rpg3dm2.obj"
-    try:
-        from core.obj import read_obj
-        v, t, _ = read_obj(path)
-    except FileNotFoundError:
-        pytest.skip("shared scenes not present")
+    v, t = _shared_scene("oa_rpg3dm2")
     grid = core.voxelize(v, t, resolution=64)
     res = core.analyze(grid.solid)
     assert res.stats["detached_parts"] > 0 and res.stats["reassigned_voxels"] > 0   # 3 parts, 20 voxels
