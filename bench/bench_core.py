@@ -242,7 +242,7 @@ def _best(runs, total):
 
 def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
     sys.path.insert(0, str(ROOT))
-    from core.synthetic import two_rooms
+    from core.scenes.synthetic import two_rooms
     solid = two_rooms(n, seed=seed, height=n)  # n³, as the issue asks
     shape = solid.shape
     work = BUILD / f"n{n}"

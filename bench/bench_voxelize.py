@@ -30,7 +30,7 @@ import cc3d  # noqa: E402
 import trimesh  # noqa: E402
 
 from core import voxelize  # noqa: E402
-from core.obj import read_obj  # noqa: E402
+from core.scenes.obj import read_obj  # noqa: E402
 from tests.core.scenes import scene_path  # noqa: E402
 
 # a point each scene's geometry closes off from the outside (None: nothing is closed)

@@ -22,7 +22,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
-from core import sampling, samples  # noqa: E402
+from core.rays import routes, tracing  # noqa: E402
+from core.scenes import samples  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,7 @@ def prepare(scene_name, resolution):
         s = samples.sample_scene(scene_name)
         t = time.perf_counter()
         grid = core.voxelize(s.vertices, s.triangles, resolution=resolution, fill=True)
-        res = core.analyze(grid.solid)
+        res = core.analyze(grid)
         _CACHE[key] = (s, grid, res, core.RayScene(s.vertices, s.triangles), time.perf_counter() - t)
     return _CACHE[key]
 
@@ -72,7 +73,7 @@ def run_case(case: Case, resolution=None, rays=128, seed=0):
     s, grid, res, scene, _ = prepare(case.scene, resolution or case.resolution)
     o = s.points[case.origin]
     tgt_pt = s.points[case.target]
-    goal = sampling.region_of(res, grid, tgt_pt)
+    goal = res.region_at(tgt_pt)
     kw = {k: (tgt_pt if k == "target" else v) for k, v in case.portal_kw}
     variants = [("local", dict(strategy="local")),
                 ("portal", dict(strategy="portal", **kw)),
@@ -83,14 +84,14 @@ def run_case(case: Case, resolution=None, rays=128, seed=0):
     for label, args in variants:
         t = time.perf_counter()
         try:
-            r = core.sample_rays(res, grid, o, rays, seed=seed, **args)
+            r = core.sample_rays(res, o, rays, seed=seed, **args)
         except ValueError as e:
             rows.append(dict(strategy=label, rays=0, exit=float("nan"), reach=float("nan"), reach_region=float("nan"),
                              hit_first=float("nan"), seconds=time.perf_counter() - t, error=str(e)))
             continue
         ts = time.perf_counter() - t
-        out = core.trace_outcomes(res, grid, scene, r)
-        reach = float(sampling.reaches_box(r, out, *s.areas[case.target]).mean())
+        out = core.trace_outcomes(res, scene, r)
+        reach = float(tracing.reaches_box(r, out, *s.areas[case.target]).mean())
         rows.append(dict(strategy=label, rays=len(r), exit=out.exit_rate, reach=reach,
                          reach_region=out.reach_rate(goal),
                          hit_first=float(out.hit_first.mean()), seconds=ts, error=""))
@@ -99,10 +100,10 @@ def run_case(case: Case, resolution=None, rays=128, seed=0):
 
 def region_summary(case: Case, resolution=None):
     s, grid, res, _, secs = prepare(case.scene, resolution or case.resolution)
-    a = sampling.region_of(res, grid, s.points[case.origin])
-    b = sampling.region_of(res, grid, s.points[case.target])
+    a = res.region_at(s.points[case.origin])
+    b = res.region_at(s.points[case.target])
     try:
-        path = sampling.route(res, a, b) if a != b else [a]
+        path = routes.route(res, a, b) if a != b else [a]
     except ValueError:
         path = []
     return dict(shape=grid.shape, voxel_size=float(grid.voxel_size), regions=res.stats["regions"],

@@ -35,8 +35,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
-from core import sampling, samples  # noqa: E402
-from core.obj import read_obj  # noqa: E402
+from core.rays import routes, tracing  # noqa: E402
+from core.scenes import samples  # noqa: E402
+from core.scenes.obj import read_obj  # noqa: E402
 from tests.core.scenes import scenes_dir  # noqa: E402
 
 SCENES_DIR = str(scenes_dir() or "../shared/scenes")  # shared/ beside the repo, or /work/shared
@@ -63,7 +64,7 @@ def passage_portals(res, grid, box):
     lo, hi = np.asarray(box[0]) - grid.voxel_size, np.asarray(box[1]) + grid.voxel_size
     out = []
     for i, p in enumerate(res.portals):
-        c, _, _ = sampling.portal_faces_world(p, grid)
+        c, _, _ = routes.portal_faces_world(p, grid)
         if np.any(np.all((c > lo) & (c < hi), axis=1)):
             out.append(i)
     return out
@@ -73,8 +74,8 @@ def union_geometry(res, grid, idx):
     """Centroid (world) and area (world units^2) of the union of portals ``idx``."""
     if not idx:
         return np.full(3, np.nan), 0.0
-    c = np.concatenate([sampling.portal_faces_world(res.portals[i], grid)[0] for i in idx])
-    a = np.concatenate([sampling.portal_faces_world(res.portals[i], grid)[2] for i in idx])
+    c = np.concatenate([routes.portal_faces_world(res.portals[i], grid)[0] for i in idx])
+    a = np.concatenate([routes.portal_faces_world(res.portals[i], grid)[2] for i in idx])
     return (c * a[:, None]).sum(0) / a.sum(), float(a.sum())
 
 
@@ -134,17 +135,17 @@ def rates(res, grid, scene, s, is_sample, name):
     t = time.perf_counter()
     for strat in ("local", "portal"):
         try:
-            r = core.sample_rays(res, grid, o, RAYS, strategy=strat, seed=0,
+            r = core.sample_rays(res, o, RAYS, strategy=strat, seed=0,
                                  **(kw if strat == "portal" else {}))
         except ValueError as e:
             out[f"{strat}_exit"] = out[f"{strat}_reach"] = float("nan")
             out["note"] = (out.get("note", "") + f" {strat}: {e}").strip()
             continue
         t_s = time.perf_counter()
-        oc = core.trace_outcomes(res, grid, scene, r)
+        oc = core.trace_outcomes(res, scene, r)
         out["t_trace"] = out.get("t_trace", 0.0) + time.perf_counter() - t_s
         out[f"{strat}_exit"] = oc.exit_rate
-        out[f"{strat}_reach"] = (float(sampling.reaches_box(r, oc, *area).mean()) if area is not None
+        out[f"{strat}_reach"] = (float(tracing.reaches_box(r, oc, *area).mean()) if area is not None
                                  else oc.exit_rate)
     out["t_sample"] = time.perf_counter() - t - out.get("t_trace", 0.0)
     return out
@@ -164,7 +165,7 @@ def run(name, resolutions):
             print(f"  {name} @ {n}: {e}", flush=True)
             break
         t_vox = time.perf_counter() - t0
-        res = core.analyze(grid.solid)
+        res = core.analyze(grid)
         peak = tracemalloc.get_traced_memory()[1] / 2**20
         tracemalloc.stop()
         sec = res.stats["seconds"]

@@ -1,50 +1,45 @@
 """OpenPortals core: portals in the empty space of a voxelized scene (Noël & Biri, ISMM 2015).
 
-Pure NumPy (plus connected-components-3d); never imports Blender. Stages, in the order
-data flows through them:
+Pure NumPy (plus connected-components-3d); never imports Blender. The subpackages follow the
+data, in the order it flows:
 
-- :func:`chessboard_distance` - D∞ (Definition 2)
-- :func:`opening_forest` - Ω∞ and an opening forest Ωf (Definitions 4 and 7)
-- :func:`opening_labeling`, :func:`region_roots`, :func:`forest_labeling` - LΩ, region roots, Lf (5-9)
-- :func:`extract_portals`, :func:`region_graph` - opening portals and the region graph (10-12)
+- :mod:`core.voxels` - world triangles to a leak-free voxel grid (:func:`voxelize`, the one
+  triangle policy, :func:`keep_reachable`, :func:`leak_report`) and rays against the
+  triangles (:class:`RayScene`, Embree via embreex or NumPy);
+- :mod:`core.analysis` - the paper's stages: D∞ (Definition 2), Ω∞ and the opening forest
+  (4, 7), LΩ, region roots and Lf (5-9), portals and the region graph (10-12), all run by
+  :func:`analyze`, whose :class:`AnalysisResult` knows its grid's frame in the world;
+- :mod:`core.rays` - Section 4: routes, :func:`sample_rays` (local or through portals, with
+  solid-angle pdfs), :func:`trace_outcomes`, :func:`check_passage`;
+- :mod:`core.io` - polygons in world units, PLY, the JSON region graph, pictures;
+- :mod:`core.scenes` - the sample scenes as plain arrays.
 
-:func:`voxelize` (leak-free, 6-separating) and :func:`keep_reachable` turn a triangle mesh into
-the grid the stages read; :class:`RayScene` casts rays at a mesh (Embree via embreex, or NumPy).
-
-:func:`analyze` runs them all and is what the add-on, the command line and the tests call.
-
-After the analysis: :func:`sample_rays` (local or through portals, with solid-angle pdfs) and
-:func:`trace_outcomes` (what each ray does against the real triangles) - Section 4;
-:func:`check_passage` and :func:`leak_report` say where the method fails (closed gaps, leaks);
-:mod:`core.samples` holds the sample scenes as plain arrays, :mod:`core.synthetic` synthetic
-grids, :mod:`core.picture` region colours and PNG pictures, :mod:`core.budget` the memory
-figures.
+:class:`Settings` and :func:`extract` (triangles to an :class:`Extraction`) are the one
+pipeline call that the add-on, the command line, the demo and the tests share;
+:mod:`core.budget` holds the memory figures and :func:`suggest_resolution`.
 """
 
-from .distance import chessboard_distance
-from .labeling import ForestLabeling, forest_labeling, forest_roots, opening_labeling, region_roots
-from .opening import OpeningForest, opening_forest
-from .pipeline import AnalysisResult, analyze
-from .portals import Portal, Region, extract_portals, region_graph
-
-from . import budget, picture
-
-# --- rays and voxelization (issue 3) ---
+from . import budget
+from .analysis import (AnalysisResult, ForestLabeling, OpeningForest, Portal, Region, analyze,
+                       chessboard_distance, extract_portals, forest_labeling, forest_roots, opening_forest,
+                       opening_labeling, region_graph, region_roots)
 from .budget import estimate_bytes, suggest_resolution
-from .raytrace import RayHits, RayScene
-from .voxelize import VoxelGrid, keep_reachable, voxelize
-
-# --- sample scenes and ray sampling (issue 5) ---
-from . import samples
-from .sampling import RayOutcomes, Rays, sample_rays, trace_outcomes
-from .diagnostics import PassageClosedWarning, check_passage, leak_report
+from .extract import Cancelled, Extraction, Job, extract
+from .rays import (OUTCOMES, PassageClosedWarning, RayOutcomes, Rays, ShadowWarning, check_passage,
+                   reaches_box, route, sample_rays, trace_outcomes)
+from .settings import Settings
+from .voxels import Mesh, RayHits, RayScene, VoxelGrid, clean_mesh, keep_reachable, leak_report, voxelize
 
 __all__ = [
-    "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region",
-    "analyze", "chessboard_distance", "extract_portals", "forest_labeling", "forest_roots",
-    "opening_forest", "opening_labeling", "region_graph", "region_roots",
+    # voxels
+    "Mesh", "RayHits", "RayScene", "VoxelGrid", "clean_mesh", "keep_reachable", "leak_report", "voxelize",
+    # analysis
+    "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region", "analyze", "chessboard_distance",
+    "extract_portals", "forest_labeling", "forest_roots", "opening_forest", "opening_labeling",
+    "region_graph", "region_roots",
+    # rays
+    "OUTCOMES", "PassageClosedWarning", "RayOutcomes", "Rays", "ShadowWarning", "check_passage",
+    "reaches_box", "route", "sample_rays", "trace_outcomes",
+    # the pipeline
+    "Cancelled", "Extraction", "Job", "Settings", "budget", "estimate_bytes", "extract", "suggest_resolution",
 ]
-
-__all__ += ["RayHits", "RayScene", "VoxelGrid", "estimate_bytes", "keep_reachable", "suggest_resolution", "voxelize"]
-__all__ += ["PassageClosedWarning", "RayOutcomes", "Rays", "check_passage", "leak_report",
-            "sample_rays", "samples", "trace_outcomes"]

@@ -42,9 +42,34 @@ def bytes_per_voxel(*, analysis: bool = True) -> int:
     return max(VOXELIZE_BYTES_PER_VOXEL, GRID_BYTES_PER_VOXEL + CORE_BYTES_PER_VOXEL)
 
 
-def default_max_voxels() -> int:
-    """Voxels that fit :data:`DEFAULT_MAX_BYTES` with the analysis."""
-    return DEFAULT_MAX_BYTES // bytes_per_voxel()
+def check(shape, max_bytes, extent, padding, asked: str) -> int:
+    """The one budget check: return the bytes a grid of ``shape`` needs, or refuse it in words.
+
+    Parameters
+    ----------
+    shape : the grid's voxels per axis.
+    max_bytes : int or None (None: :data:`DEFAULT_MAX_BYTES`).
+    extent, padding : the world size the grid covers and the padding voxels around it, to
+        say which resolution would fit.
+    asked : how the user asked for this grid ("resolution 2000"), for the message.
+
+    Raises
+    ------
+    ValueError, naming the grid, the bytes needed, the budget and the resolution that fits.
+    """
+    limit = DEFAULT_MAX_BYTES if max_bytes is None else int(max_bytes)
+    need = estimate_bytes(shape)
+    if need <= limit:
+        return need
+    fits = resolution_that_fits(extent, limit, padding)
+    advice = (f"resolution={fits} (voxel_size {float(np.max(extent)) / fits:.4g}) fits" if fits
+              else "not even one voxel per side fits")
+    voxels = math.prod(int(n) for n in shape)
+    raise ValueError(
+        f"{asked} needs a {' x '.join(map(str, shape))} grid = {voxels / 1e6:.1f} M voxels, about "
+        f"{format_bytes(need)} to voxelize and analyse; the memory budget is {format_bytes(limit)}. "
+        f"{advice}; or use tighter bounds, or raise the memory budget"
+    )
 
 
 def format_bytes(n: float) -> str:
@@ -64,9 +89,10 @@ def grid_shape(extent, voxel_size: float, padding: int = 0) -> tuple[int, int, i
     return tuple(int(max(1, k)) for k in n)
 
 
-def resolution_that_fits(extent, max_voxels: int, padding: int = 0) -> int:
-    """Largest resolution (voxels along the longest side of ``extent``) whose grid has at most
-    ``max_voxels`` voxels; 0 if not even one voxel per side fits."""
+def resolution_that_fits(extent, max_bytes: int, padding: int = 0) -> int:
+    """Largest resolution (voxels along the longest side of ``extent``) whose grid needs at most
+    ``max_bytes`` (:func:`estimate_bytes`); 0 if not even one voxel per side fits."""
+    max_voxels = int(max_bytes) // bytes_per_voxel()
     longest = float(np.max(extent))
     lo, hi = 0, 1
     while math.prod(grid_shape(extent, longest / hi, padding)) <= max_voxels:
@@ -82,17 +108,20 @@ def resolution_that_fits(extent, max_voxels: int, padding: int = 0) -> int:
     return lo
 
 
-def suggest_resolution(extent, narrowest_opening: float, *, padding: int = 1, max_voxels=None) -> int:
-    """Resolution that resolves the narrowest opening of interest by at least 2 voxels,
-    capped by the memory budget.
+def suggest_resolution(extent, narrowest_opening: float, *, voxels_across: int = 2, padding: int = 1,
+                       max_bytes=None) -> int:
+    """Resolution that resolves the narrowest opening of interest by ``voxels_across`` voxels
+    (at least 2 keep it open), capped by the memory budget.
 
     Parameters
     ----------
     extent : (3,) floats, size of the bounds to voxelize, world units.
     narrowest_opening : float, world units; the width of the narrowest door, gap or window
         that must stay open in the grid.
+    voxels_across : int >= 2, voxels of the grid across the opening (3 leaves a margin for
+        rotations and the lattice's phase).
     padding : int, the padding ``core.voxelize`` adds on each side.
-    max_voxels : int or None; None uses :data:`DEFAULT_MAX_BYTES`.
+    max_bytes : int or None; None uses :data:`DEFAULT_MAX_BYTES`.
 
     Returns
     -------
@@ -108,7 +137,9 @@ def suggest_resolution(extent, narrowest_opening: float, *, padding: int = 1, ma
     --------
     >>> suggest_resolution([10.0, 5.0, 3.0], 0.5)
     40
-    >>> suggest_resolution([10.0, 5.0, 3.0], 0.001, max_voxels=1_000_000)
+    >>> suggest_resolution([10.0, 5.0, 3.0], 0.5, voxels_across=3)
+    60
+    >>> suggest_resolution([10.0, 5.0, 3.0], 0.001, max_bytes=27_000_000)
     183
     """
     ext = np.asarray(extent, dtype=np.float64)
@@ -116,7 +147,8 @@ def suggest_resolution(extent, narrowest_opening: float, *, padding: int = 1, ma
         raise ValueError(f"extent must be three non-negative sizes, not all zero; got {extent!r}")
     if not (np.isfinite(narrowest_opening) and narrowest_opening > 0):
         raise ValueError(f"the narrowest opening must be a positive width; got {narrowest_opening!r}")
-    if max_voxels is None:
-        max_voxels = default_max_voxels()
-    wanted = max(1, math.ceil(2 * ext.max() / narrowest_opening * (1 - 1e-12)))
-    return int(min(wanted, resolution_that_fits(ext, int(max_voxels), padding)))
+    if isinstance(voxels_across, bool) or not isinstance(voxels_across, (int, np.integer)) or voxels_across < 2:
+        raise ValueError(f"voxels_across must be a whole number >= 2; got {voxels_across!r}")
+    max_bytes = DEFAULT_MAX_BYTES if max_bytes is None else int(max_bytes)
+    wanted = max(1, math.ceil(voxels_across * ext.max() / narrowest_opening * (1 - 1e-12)))
+    return int(min(wanted, resolution_that_fits(ext, max_bytes, padding)))

@@ -12,18 +12,20 @@ import sys
 import time
 
 import core
-from core.picture import label_slice, write_png
-from core.synthetic import ajar_door_grid
+from core.io.picture import label_slice, write_png
+from core.scenes import samples
 
 
 def run(out: pathlib.Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
-    grid = ajar_door_grid()  # the paper's Fig. 1 set-up at its grid size, 72 x 118 x 28
+    scene = samples.ajar_door()
+    # the paper's Fig. 5 grid: 0.1 m voxels over the building's box, 72 x 118 x 28
+    grid = core.voxelize(scene.vertices, scene.triangles, voxel_size=0.1, padding=0)
     t = time.perf_counter()
     res = core.analyze(grid, border="solid")
     seconds = time.perf_counter() - t
     summary = {
-        "scene": "ajar door (core.synthetic.ajar_door_grid)",
+        "scene": "ajar door (core.scenes.samples.ajar_door, 0.1 m voxels)",
         "shape": list(grid.shape),
         "seconds": round(seconds, 3),
         "stage_seconds": {k: round(v, 4) for k, v in res.stats["seconds"].items()},

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_solid, check_border, distance_dtype
+from ..voxels.grid import as_solid
+from .validate import check_border, distance_dtype
 
 
 def chessboard_distance(solid, *, border: str = "empty") -> np.ndarray:

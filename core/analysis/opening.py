@@ -73,7 +73,7 @@ def opening_forest(distance: np.ndarray) -> OpeningForest:
     Examples
     --------
     >>> import numpy as np
-    >>> from core.distance import chessboard_distance
+    >>> from core.analysis.distance import chessboard_distance
     >>> s = np.ones((7, 3, 1), bool); s[1:6, 1, 0] = False
     >>> s[3, 0, 0] = False  # a side niche of width 1
     >>> of = opening_forest(chessboard_distance(s))

@@ -3,83 +3,40 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
-from functools import cached_property
 
-import numpy as np
-
-from ._validate import as_solid, check_border
+from ..voxels.grid import VoxelGrid, as_solid
 from .distance import chessboard_distance
 from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
 from .opening import opening_forest
 from .portals import extract_portals, region_graph
+from .result import AnalysisResult
+from .validate import check_border
 
 STAGES = ("distance", "opening", "labels", "portals")
+LABELINGS = ("forest", "opening")
 
 
-@dataclass(frozen=True)
-class AnalysisResult:
-    """Everything :func:`analyze` computes, in voxel units, indexed like ``solid``.
-
-    Attributes
-    ----------
-    distance : D∞ (Definition 2), 0 on S.
-    opening : Ω∞ (Definition 4), 0 on S.
-    forest : int64, flat C-order index of the parent (Definition 7); self on roots and S.
-        Made on first access from ``parents``.
-    parents : the same forest as the core keeps it: int32 (int64 for 2**31 voxels or more).
-    opening_labels : int32, LΩ (Definitions 5-6), 0 on S; computed on first access.
-    region_roots : int32, region-root labels (Definition 8) on root voxels, 0 elsewhere.
-    labels : int32, the regions (Definition 9 with the connectivity rule), 0 on S.
-    portals : tuple of :class:`core.Portal`, sorted by region pair (Definition 12).
-    regions : tuple of :class:`core.Region`, the region graph, in label order.
-    border : the border convention used.
-    stats : dict with seconds per stage, region and portal counts, and what the
-        connectivity rule did (``reassigned_voxels``, ``detached_parts``).
-
-    Notes
-    -----
-    ``forest`` (8 bytes a voxel) and ``opening_labels`` (4) are made when first read, so a
-    caller that needs only the regions and portals does not pay for them.
-    """
-
-    distance: np.ndarray = field(repr=False)
-    opening: np.ndarray = field(repr=False)
-    parents: np.ndarray = field(repr=False)
-    region_roots: np.ndarray = field(repr=False)
-    labels: np.ndarray = field(repr=False)
-    portals: tuple = field(repr=False)
-    regions: tuple = field(repr=False)
-    border: str
-    stats: dict
-
-    @cached_property
-    def forest(self) -> np.ndarray:
-        return self.parents.astype(np.int64)
-
-    @cached_property
-    def opening_labels(self) -> np.ndarray:
-        return opening_labeling(self.opening)
-
-    @property
-    def nbytes(self) -> int:
-        """Bytes held by the arrays made so far (portal faces included)."""
-        arrays = [self.distance, self.opening, self.parents, self.region_roots, self.labels]
-        arrays += [self.__dict__[k] for k in ("forest", "opening_labels") if k in self.__dict__]
-        return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in self.portals)
+def check_labeling(labeling: str) -> str:
+    if labeling not in LABELINGS:
+        raise ValueError(f"labeling must be one of {LABELINGS}; got {labeling!r}")
+    return labeling
 
 
-def analyze(solid, border: str = "empty") -> AnalysisResult:
+def analyze(grid, border: str = "empty", *, labeling: str = "forest") -> AnalysisResult:
     """Run the paper's Sections 3.1-3.4 on a voxel grid.
 
     Parameters
     ----------
-    solid : (nx, ny, nz) array of bool (True = scene voxel S)
-        Any shape with every axis at least 1. Integer or float arrays holding only 0 and 1
-        are accepted; a non-contiguous view is copied.
+    grid : :class:`core.VoxelGrid`, or an (nx, ny, nz) array of bool (True = scene voxel S)
+        A bare array gets the unit frame (origin 0, voxel size 1). Any shape with every axis
+        at least 1; integer or float arrays holding only 0 and 1 are accepted; a
+        non-contiguous view is copied.
     border : {"empty", "solid"}
         What lies outside the grid: nothing (``"empty"``, the paper's convention; the grid
         must then hold a scene voxel) or scene (``"solid"``, as if padded by one layer of S).
+    labeling : {"forest", "opening"}
+        The regions ``labels`` holds: the opening-forest labeling Lf (Definition 9, with the
+        connectivity rule), or the opening labeling LΩ (Definition 6).
 
     Returns
     -------
@@ -95,8 +52,16 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
     >>> int(res.labels.max()), [p.regions for p in res.portals]
     (3, [(1, 2), (2, 3)])
     """
-    solid = as_solid(solid)
-    border = check_border(border)
+    if not isinstance(grid, VoxelGrid):
+        grid = VoxelGrid(as_solid(grid))
+    else:
+        grid = grid.with_solid(as_solid(grid.solid))
+    return analyze_checked(grid, check_border(border), check_labeling(labeling))
+
+
+def analyze_checked(grid: VoxelGrid, border: str, labeling: str) -> AnalysisResult:
+    """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``)."""
+    solid = grid.solid
     times = {}
     t = time.perf_counter()
     dist = chessboard_distance(solid, border=border)
@@ -110,11 +75,13 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
     roots = forest_roots(of.opening, dist)
     rr = region_roots(of.opening, roots)
     fl = forest_labeling(of.forest, rr, solid, of.opening)
+    labels = fl.labels if labeling == "forest" else opening_labeling(of.opening)
     times["labels"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    portals = extract_portals(fl.labels)
-    regions = region_graph(fl.labels, portals, rr, of.opening)
+    portals = extract_portals(labels)
+    # LΩ regions are their own roots: every voxel of an opening region has the same opening
+    regions = region_graph(labels, portals, rr if labeling == "forest" else labels, of.opening)
     times["portals"] = time.perf_counter() - t
 
     stats = {
@@ -125,6 +92,6 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
         "reassigned_voxels": fl.reassigned_voxels,
         "detached_parts": fl.detached_parts,
     }
-    return AnalysisResult(distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
-                          labels=fl.labels, portals=portals, regions=regions, border=border,
-                          stats=stats)
+    return AnalysisResult(grid=grid, distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
+                          labels=labels, portals=portals, regions=regions, border=border,
+                          labeling=labeling, stats=stats)

@@ -81,3 +81,13 @@ def _decode(data):
         pos += 12 + n
     raw = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(h, 1 + 3 * w)
     return raw[:, 1:].reshape(h, w, 3)
+
+
+def region_colours_linear(n: int, seed: int = 7) -> np.ndarray:
+    """(n + 1, 4) float32 RGBA of :func:`region_colours` in linear light (what Blender's
+    colour attributes and materials take); row 0 (scene / no region) mid grey."""
+    rgb = region_colours(n, seed=seed).astype(np.float64) / 255.0
+    rgb = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)  # sRGB -> linear
+    out = np.concatenate([rgb, np.ones((n + 1, 1))], 1)
+    out[0] = (0.5, 0.5, 0.5, 1.0)
+    return out.astype(np.float32)

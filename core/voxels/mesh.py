@@ -1,10 +1,16 @@
-"""Triangle-mesh input checks shared by the ray engine and the voxelizer.
+"""The one triangle policy: what a mesh must be, and which triangles are skipped (and counted).
 
-Done once, where a mesh is first seen; the errors speak of meshes, vertices and faces,
-the words a Blender user knows.
+Done once, where a mesh is first seen (the voxelizer and the ray scene both call
+:func:`clean_mesh`); the errors speak of meshes, vertices and faces, the words a Blender user
+knows. Refused: arrays of the wrong shape or type, no triangles, vertex indices out of range
+(the face list does not match the vertex list: a bug, not data). Skipped and counted: triangles
+with a NaN or infinite corner, and triangles of (numerically) zero area; they cover nothing.
+Nothing is dropped silently: :class:`Mesh` says how many of each.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -13,8 +19,41 @@ import numpy as np
 DEGENERATE_RELATIVE_AREA = 1e-12
 
 
-def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``(vertices float64 (n, 3), triangles int64 (m, 3))`` or raise a clear ValueError."""
+@dataclass(frozen=True)
+class Mesh:
+    """A triangle mesh after the triangle policy.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float64, world units (all of the caller's vertices, unchanged).
+    triangles : (k, 3) int64, the triangles kept.
+    kept : (k,) int64, index of each kept triangle in the caller's list.
+    non_finite : int, triangles skipped because a corner is NaN or infinite.
+    degenerate : int, triangles skipped because their area is (numerically) zero.
+    """
+
+    vertices: np.ndarray = field(repr=False)
+    triangles: np.ndarray = field(repr=False)
+    kept: np.ndarray = field(repr=False)
+    non_finite: int = 0
+    degenerate: int = 0
+
+    @property
+    def skipped(self) -> int:
+        """Triangles left out, for either reason."""
+        return self.non_finite + self.degenerate
+
+    def skipped_message(self) -> str:
+        """'' when nothing was skipped, else a sentence for the user (report, panel, JSON)."""
+        parts = []
+        if self.non_finite:
+            parts.append(f"{self.non_finite} with NaN or infinite vertex positions")
+        if self.degenerate:
+            parts.append(f"{self.degenerate} of zero area")
+        return f"skipped {self.skipped} triangle(s): " + ", ".join(parts) if parts else ""
+
+
+def _arrays(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
     v = np.asarray(vertices)
     t = np.asarray(triangles)
     if v.dtype.kind not in "iuf" or v.ndim != 2 or v.shape[1] != 3:
@@ -39,15 +78,43 @@ def as_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
             f"{bad} triangle(s) use vertex indices outside 0..{v.shape[0] - 1} "
             f"(found {lo if lo < 0 else hi}); the face list does not match the vertex list"
         )
-    if np.isfinite(v).all():
-        return v, t
-    finite = np.isfinite(v[np.unique(t)]).all(axis=1)  # unused bad vertices do no harm
-    if not finite.all():
-        raise ValueError(
-            f"{int((~finite).sum())} vertex position(s) used by the triangles are NaN or infinite; "
-            "fix or delete them (in Blender: Mesh > Clean Up)"
-        )
     return v, t
+
+
+def clean_mesh(vertices, triangles) -> Mesh:
+    """Apply the triangle policy: refuse what is not a mesh, skip and count what covers nothing.
+
+    Raises
+    ------
+    ValueError
+        Wrong shapes or types, no triangles, indices out of range, or no triangle left.
+
+    Examples
+    --------
+    >>> m = clean_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0], [float("nan"), 0, 0]],
+    ...                [[0, 1, 2], [0, 1, 3], [0, 1, 4]])
+    >>> m.triangles.tolist(), m.degenerate, m.non_finite
+    ([[0, 1, 2]], 1, 1)
+    >>> m.skipped_message()
+    'skipped 2 triangle(s): 1 with NaN or infinite vertex positions, 1 of zero area'
+    """
+    v, t = _arrays(vertices, triangles)
+    keep = np.ones(len(t), bool)
+    non_finite = 0
+    if not np.isfinite(v).all():
+        keep = np.isfinite(v).all(axis=1)[t].all(axis=1)
+        non_finite = int((~keep).sum())
+        if not keep.any():
+            raise ValueError(f"all {len(t)} triangles use NaN or infinite vertex positions: there is no "
+                             "surface to use; fix or delete them (in Blender: Mesh > Clean Up)")
+    flat = np.zeros(len(t), bool)
+    flat[keep] = degenerate(v, t[keep])
+    if flat.sum() == keep.sum():
+        raise ValueError(f"all {int(keep.sum())} usable triangles of the mesh have zero area (their corners "
+                         "are on one line or one point): there is no surface to voxelize or to hit")
+    keep &= ~flat
+    kept = np.flatnonzero(keep)
+    return Mesh(vertices=v, triangles=t[kept], kept=kept, non_finite=non_finite, degenerate=int(flat.sum()))
 
 
 def corner_columns(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._mesh import as_mesh, degenerate
+from .mesh import clean_mesh
 
 BACKENDS = ("auto", "embree", "numpy")
 
@@ -62,19 +62,24 @@ class RayScene:
     ----------
     vertices : (n, 3) float array, world space.
     triangles : (m, 3) int array of vertex indices.
-    backend : {"auto", "embree", "numpy"}
+    backend : {"auto", "embree", "numpy"} or a callable
         ``"auto"`` uses Embree when embreex imports, else NumPy. ``"embree"`` without embreex
-        is an error (say ``"numpy"`` or install embreex).
+        is an error (say ``"numpy"`` or install embreex). A callable ``engine(corners)``, given
+        the (k, 3, 3) float64 corners of the kept triangles, returns an object whose
+        ``first_hit(origins, unit_directions, tmax)`` gives ``(distance (n,), triangle (n,))``
+        with ``inf`` / -1 for misses: another engine behind the same call (the add-on passes
+        Blender's BVH tree where embreex has no wheel).
 
     Attributes
     ----------
     backend : str, ``"embree"`` or ``"numpy"``, the engine in use.
-    skipped_triangles : int, zero-area triangles left out (they cannot be hit).
+    skipped_triangles : int, triangles left out by the triangle policy (zero area, or a NaN
+        or infinite corner: :func:`core.voxels.mesh.clean_mesh`); they cannot be hit.
 
     Notes
     -----
-    Triangles are two-sided. A ray hits where ``0 <= t <= tmax``. Zero-area triangles are
-    left out of both engines, so neither reports them.
+    Triangles are two-sided. A ray hits where ``0 <= t <= tmax``. Skipped triangles are left
+    out of every engine, so none reports them.
 
     Examples
     --------
@@ -85,24 +90,24 @@ class RayScene:
     ([1.0, inf], [0, -1])
     """
 
-    def __init__(self, vertices, triangles, backend: str = "auto"):
-        if backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {BACKENDS}; got {backend!r}")
-        v, t = as_mesh(vertices, triangles)
-        bad = degenerate(v, t)
-        if bad.all():
-            raise ValueError(f"all {len(t)} triangles have zero area: the mesh has no surface a ray could hit")
-        self.skipped_triangles = int(bad.sum())
-        self._kept = np.flatnonzero(~bad)  # engine triangle -> caller's triangle index
-        self._corners = v[t[self._kept]]  # (k, 3, 3) float64
+    def __init__(self, vertices, triangles, backend="auto"):
+        if not callable(backend) and backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS} or an engine factory; got {backend!r}")
+        mesh = clean_mesh(vertices, triangles)
+        self.skipped_triangles = mesh.skipped
+        self._kept = mesh.kept  # engine triangle -> caller's triangle index
+        self._corners = mesh.vertices[mesh.triangles]  # (k, 3, 3) float64
         if backend == "auto":
             backend = "embree" if embree_available() else "numpy"
-        if backend == "embree":
-            if not embree_available():
-                raise ValueError("backend='embree' needs the embreex package, which does not import here; "
-                                 "use backend='numpy' or 'auto'")
-            self._embree = _EmbreeEngine(self._corners)
-        self.backend = backend
+        if backend == "embree" and not embree_available():
+            raise ValueError("backend='embree' needs the embreex package, which does not import here; "
+                             "use backend='numpy' or 'auto'")
+        if callable(backend):
+            self._engine = backend(self._corners)
+            self.backend = getattr(self._engine, "name", "custom")
+        else:
+            self._engine = _EmbreeEngine(self._corners) if backend == "embree" else _NumpyEngine(self._corners)
+            self.backend = backend
 
     def first_hit(self, origins, directions, tmax=None) -> RayHits:
         """The nearest hit of each ray.
@@ -121,10 +126,7 @@ class RayScene:
         o, d, tmax = _as_rays(origins, directions, tmax)
         if len(o) == 0:
             return RayHits(np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3)))
-        if self.backend == "embree":
-            dist, tri = self._embree.first_hit(o, d, tmax)
-        else:
-            dist, tri = _numpy_first_hit(self._corners, o, d, tmax)
+        dist, tri = self._engine.first_hit(o, d, tmax)
         tri = np.where(tri >= 0, self._kept[np.maximum(tri, 0)], -1)
         point = np.where(tri[:, None] >= 0, o + d * np.where(np.isfinite(dist), dist, 0)[:, None], np.inf)
         return RayHits(distance=dist, triangle=tri, point=point)
@@ -191,6 +193,16 @@ def _numpy_first_hit(corners, o, d, tmax):
             best_tri[better] = j[better] + t0
         dist[rs], tri[rs] = best, best_tri
     return dist, tri
+
+
+class _NumpyEngine:
+    """The exact float64 engine, everywhere NumPy runs."""
+
+    def __init__(self, corners):
+        self.corners = corners
+
+    def first_hit(self, o, d, tmax):
+        return _numpy_first_hit(self.corners, o, d, tmax)
 
 
 class _EmbreeEngine:

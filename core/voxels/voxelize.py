@@ -17,88 +17,29 @@ by exactly one of them (the tie rule of rasterizers). See docs/voxelize.md for t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
-import cc3d
 import numpy as np
 
-from . import budget
-from ._mesh import as_mesh, corner_columns, degenerate
-from ._validate import as_solid
+from .. import budget
+from .grid import VoxelGrid
+from .mesh import clean_mesh, corner_columns
 
 # Candidate (triangle, lattice point) pairs tested in one vectorized block: bounds the
 # voxelizer's transient memory to about 100 bytes x this, whatever the mesh.
 _CANDIDATES_PER_BLOCK = 1 << 20
 
 
-@dataclass(frozen=True)
-class VoxelGrid:
-    """A voxelized scene.
-
-    Attributes
-    ----------
-    solid : (nx, ny, nz) bool ndarray
-        True = scene voxel (S), False = empty space (E). Indexed ``[x, y, z]`` like the world.
-    origin : (3,) float64
-        World position (metres, or the scene's units) of the *min corner* of voxel (0, 0, 0).
-    voxel_size : float
-        Edge length of the cubic voxels, world units.
-    skipped_triangles : int
-        Zero-area triangles that were left out (they cover nothing).
-    filled_voxels : int
-        Voxels made scene by the solid fill (0 unless ``fill=True``).
-
-    Notes
-    -----
-    Voxel ``(i, j, k)`` is the half-open cube ``origin + voxel_size * ([i, i+1) x [j, j+1) x
-    [k, k+1))``; its centre is ``origin + voxel_size * (ijk + 0.5)``.
-    """
-
-    solid: np.ndarray = field(repr=False)
-    origin: np.ndarray
-    voxel_size: float
-    skipped_triangles: int = 0
-    filled_voxels: int = 0
-
-    @property
-    def shape(self) -> tuple[int, int, int]:
-        return tuple(int(n) for n in self.solid.shape)
-
-    @property
-    def bounds(self) -> np.ndarray:
-        """(2, 3) world min and max corners of the whole grid."""
-        return np.stack([self.origin, self.origin + self.voxel_size * np.asarray(self.shape)])
-
-    def to_world(self, ijk) -> np.ndarray:
-        """World position of voxel *centres*: ``origin + voxel_size * (ijk + 0.5)``.
-
-        ``ijk`` may be fractional (continuous voxel coordinates); shape (..., 3).
-        """
-        return self.origin + self.voxel_size * (np.asarray(ijk, dtype=np.float64) + 0.5)
-
-    def to_voxel(self, xyz) -> np.ndarray:
-        """Index (int64, shape (..., 3)) of the voxel whose half-open cube holds each point:
-        ``floor((xyz - origin) / voxel_size)``. Not clipped: points outside the grid give
-        indices outside ``0..shape-1``. ``to_voxel(to_world(ijk)) == ijk`` for integer ``ijk``.
-        """
-        return np.floor((np.asarray(xyz, dtype=np.float64) - self.origin) / self.voxel_size).astype(np.int64)
-
-    def contains(self, ijk) -> np.ndarray:
-        """Bool (...,): which voxel indices lie inside the grid."""
-        ijk = np.asarray(ijk)
-        return ((ijk >= 0) & (ijk < np.asarray(self.shape))).all(axis=-1)
-
-
 def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=None, padding=1,
-             max_voxels=None, fill=False) -> VoxelGrid:
+             max_bytes=None, fill=False) -> VoxelGrid:
     """Voxelize a triangle mesh so that no 6-connected path of empty voxels crosses a surface.
 
     Parameters
     ----------
     vertices : (n, 3) float array, world space.
-    triangles : (m, 3) int array of vertex indices. Zero-area triangles are skipped and
-        counted (``skipped_triangles``); open surfaces, one-triangle-thick walls, duplicate and
-        non-manifold faces are all fine.
+    triangles : (m, 3) int array of vertex indices. Zero-area triangles and triangles with a
+        NaN or infinite corner are skipped and counted (``skipped_triangles``, the triangle
+        policy of :func:`core.voxels.mesh.clean_mesh`); open surfaces, one-triangle-thick walls,
+        duplicate and non-manifold faces are all fine.
     resolution : int, optional
         Voxels along the longest side of the bounds (before padding). Give this or ``voxel_size``.
     voxel_size : float, optional
@@ -108,9 +49,9 @@ def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=No
         are ignored. Default: the triangles' bounding box plus ``padding`` voxels on each side.
     padding : int
         Empty voxels added around the default bounds (not around explicit ``bounds``).
-    max_voxels : int, optional
-        Refuse grids with more voxels than this. Default: what fits
-        :data:`core.budget.DEFAULT_MAX_BYTES` for voxelizing and the core's analysis.
+    max_bytes : int, optional
+        Refuse, before allocating, grids whose voxelizing and analysis would need more bytes
+        than this (:func:`core.budget.check`). Default :data:`core.budget.DEFAULT_MAX_BYTES`.
     fill : bool
         Treat the mesh as closed solids and make their inside scene too: a voxel whose centre
         is inside by the crossing parity of its rays along at least two of the three axes.
@@ -141,22 +82,20 @@ def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=No
     >>> g.to_world([2, 0, 0]).tolist(), g.to_voxel([0.6, 0.1, 0.9]).tolist()
     ([0.625, 0.125, 0.125], [2, 0, 3])
     """
-    v, t = as_mesh(vertices, triangles)
-    corners = corner_columns(v, t)  # [coordinate, corner, triangle]
-    bad = degenerate(v, t, corners)
-    if bad.all():
-        raise ValueError(
-            f"all {len(t)} triangles of the mesh have zero area (their corners are on one line "
-            "or one point): there is no surface to voxelize"
-        )
-    skipped = int(bad.sum())
-    if skipped:
-        corners = np.ascontiguousarray(corners[:, :, ~bad])
+    resolution, voxel_size, padding, bounds = check_size(resolution, voxel_size, padding, bounds)
+    mesh = clean_mesh(vertices, triangles)
+    geometry = grid_geometry(mesh, resolution, voxel_size, bounds, padding)
+    return voxelize_checked(mesh, *geometry, max_bytes=max_bytes, fill=fill)
+
+
+def voxelize_checked(mesh, origin, size, shape, asked="", extent=None, padding=0, *, max_bytes=None,
+                     fill=False) -> VoxelGrid:
+    """:func:`voxelize` after its arguments are checked: ``mesh`` from :func:`clean_mesh`, the
+    grid from :func:`grid_geometry`. The budget is checked here, before anything is allocated."""
+    budget.check(shape, max_bytes, extent, padding, asked)
+    corners = corner_columns(mesh.vertices, mesh.triangles)  # [coordinate, corner, triangle]
     lo = np.array([corners[c].min() for c in range(3)])
     hi = np.array([corners[c].max() for c in range(3)])
-    origin, size, shape = _grid_geometry(lo, hi, resolution, voxel_size, bounds, padding)
-    _check_budget(shape, max_voxels, lo, hi, resolution, voxel_size, bounds, padding)
-
     # voxel units, voxel centres on the integer lattice; the same vertex gives the same bits
     # in every triangle that uses it
     if not np.isfinite((np.stack([lo, hi]) - origin) / size).all():  # the extremes bound the rest
@@ -176,65 +115,35 @@ def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=No
         inside = (votes >= 2) & ~solid
         filled = int(inside.sum())
         solid |= inside
-    return VoxelGrid(solid=solid, origin=origin, voxel_size=float(size), skipped_triangles=skipped,
-                     filled_voxels=filled)
+    return VoxelGrid(solid=solid, origin=origin, voxel_size=float(size), skipped_triangles=mesh.skipped,
+                     non_finite_triangles=mesh.non_finite, filled_voxels=filled)
 
 
-def keep_reachable(solid, seeds) -> np.ndarray:
-    """Make scene every empty voxel not 6-connected to a seed voxel.
-
-    Parameters
-    ----------
-    solid : (nx, ny, nz) bool array, True = scene.
-    seeds : (k, 3) int voxel indices (camera, lights, 3D cursor: ``grid.to_voxel(xyz)``).
-
-    Returns
-    -------
-    (nx, ny, nz) bool array, a new grid: ``solid`` plus all empty space no seed can reach
-    through faces of empty voxels (the outside of a closed building, sealed cavities).
-
-    Raises
-    ------
-    ValueError if a seed is outside the grid, or if every seed is inside the scene (no empty
-    space would be left).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> s = np.zeros((5, 1, 1), bool); s[2] = True
-    >>> keep_reachable(s, [[0, 0, 0]])[:, 0, 0].tolist()
-    [False, False, True, True, True]
-    """
-    solid = as_solid(solid)
-    seeds = np.asarray(seeds)
-    if seeds.ndim == 1:
-        seeds = seeds[None]
-    if seeds.ndim != 2 or seeds.shape[1] != 3 or seeds.shape[0] == 0 or seeds.dtype.kind not in "iu":
-        raise ValueError(f"seeds must be a non-empty (k, 3) array of integer voxel indices; got {seeds.shape}, {seeds.dtype}")
-    outside = ~((seeds >= 0) & (seeds < np.asarray(solid.shape))).all(axis=1)
-    if outside.any():
-        raise ValueError(
-            f"{int(outside.sum())} seed(s) lie outside the {solid.shape} grid (first: {seeds[outside][0].tolist()}); "
-            "the camera, lights or cursor must be inside the voxelized bounds"
-        )
-    free = seeds[~solid[tuple(seeds.T)]]
-    if len(free) == 0:
-        raise ValueError(
-            f"all {len(seeds)} seed(s) fall on scene voxels (inside a wall or an object), so no "
-            "empty space is reachable; move them into the open or use a finer resolution"
-        )
-    labels = cc3d.connected_components(~solid, connectivity=6)
-    keep = np.unique(labels[tuple(free.T)])
-    return ~np.isin(labels, keep)
+#: Resolutions the analysis can take (its sweeps index an axis with 16-bit positions).
+MAX_RESOLUTION = 32767
 
 
-def _grid_geometry(lo, hi, resolution, voxel_size, bounds, padding):
-    """(origin (3,), voxel size, shape) from the mesh box or explicit bounds."""
+def check_size(resolution=None, voxel_size=None, padding=1, bounds=None):
+    """Check how a grid is asked for, once, where it is asked; returns the normalised
+    ``(resolution, voxel_size, padding, bounds)`` (bounds a (2, 3) float array or None)."""
     if (resolution is None) == (voxel_size is None):
         raise ValueError("give exactly one of resolution (voxels along the longest side) or voxel_size "
-                         "(world units); core.budget.suggest_resolution can choose a resolution")
-    if not isinstance(padding, (int, np.integer)) or padding < 0:
+                         "(world units); core.suggest_resolution can choose a resolution")
+    if isinstance(padding, bool) or not isinstance(padding, (int, np.integer)) or padding < 0:
         raise ValueError(f"padding must be a whole number of voxels >= 0; got {padding!r}")
+    if voxel_size is None:
+        if (isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer))
+                or not 1 <= resolution <= MAX_RESOLUTION):
+            raise ValueError(f"resolution must be a whole number of voxels from 1 to {MAX_RESOLUTION}; "
+                             f"got {resolution!r}")
+        resolution = int(resolution)
+    else:
+        try:
+            voxel_size = float(voxel_size)
+        except (TypeError, ValueError):
+            voxel_size = math.nan
+        if not (math.isfinite(voxel_size) and voxel_size > 0):
+            raise ValueError(f"voxel_size must be a positive length (> 0); got {voxel_size!r}")
     if bounds is not None:
         try:
             b = np.asarray(bounds, dtype=np.float64)
@@ -246,43 +155,35 @@ def _grid_geometry(lo, hi, resolution, voxel_size, bounds, padding):
         if len(flat):
             raise ValueError(f"bounds are flat or inverted along {'xyz'[flat[0]]} "
                              f"(min {b[0, flat[0]]} >= max {b[1, flat[0]]}): a box to voxelize needs thickness")
-        lo, hi, padding = b[0], b[1], 0
+        bounds = b
+    return resolution, voxel_size, int(padding), bounds
+
+
+def mesh_box(mesh):
+    """World (lo, hi) corners of the box of the kept triangles."""
+    used = mesh.vertices[np.unique(mesh.triangles)]
+    return used.min(axis=0), used.max(axis=0)
+
+
+def grid_geometry(mesh, resolution, voxel_size, bounds, padding):
+    """Where the grid lies, from checked arguments (:func:`check_size`) and the mesh's box:
+    ``(origin, voxel size, shape, asked, extent, padding)``, the last three for the budget's
+    message. Explicit bounds take no padding."""
+    lo, hi = mesh_box(mesh) if bounds is None else (bounds[0], bounds[1])
+    if bounds is not None:
+        padding = 0
     extent = hi - lo
     if extent.max() <= 0:
         raise ValueError("the mesh is a single point: its bounding box has no size to voxelize")
-    if voxel_size is None:
-        if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 1:
-            raise ValueError(f"resolution must be a whole number of voxels >= 1; got {resolution!r}")
-        size = float(extent.max()) / int(resolution)
-    else:
-        size = float(voxel_size)
-        if not (math.isfinite(size) and size > 0):
-            raise ValueError(f"voxel_size must be a positive length; got {voxel_size!r}")
-    if size < float(np.abs(np.concatenate([lo, hi])).max()) * 1e-12:
-        raise ValueError(f"voxel_size {size:g} is below the precision of coordinates as large as "
-                         f"{np.abs(np.concatenate([lo, hi])).max():g}; use a larger voxel_size or move the scene to the origin")
+    size = float(extent.max()) / resolution if voxel_size is None else voxel_size
+    scale = float(np.abs(np.concatenate([lo, hi])).max())
+    if size < scale * 1e-12:
+        raise ValueError(f"voxel_size {size:g} is below the precision of coordinates as large as {scale:g}; "
+                         "use a larger voxel_size or move the scene to the origin")
     shape = budget.grid_shape(extent, size, padding)
     origin = np.asarray(lo, dtype=np.float64) - padding * size
-    return origin, size, shape
-
-
-def _check_budget(shape, max_voxels, lo, hi, resolution, voxel_size, bounds, padding):
-    limit = budget.default_max_voxels() if max_voxels is None else int(max_voxels)
-    voxels = math.prod(shape)
-    if voxels <= limit:
-        return
-    extent = (np.asarray(bounds, float)[1] - np.asarray(bounds, float)[0]) if bounds is not None else hi - lo
-    pad = 0 if bounds is not None else padding
-    fits = budget.resolution_that_fits(extent, limit, pad)
-    need = budget.estimate_bytes(shape)
-    asked = f"resolution {resolution}" if resolution is not None else f"voxel_size {voxel_size:g}"
-    advice = (f"resolution={fits} (voxel_size {float(extent.max()) / fits:.4g}) fits" if fits
-              else "not even one voxel per side fits")
-    raise ValueError(
-        f"{asked} needs a {' x '.join(map(str, shape))} grid = {voxels / 1e6:.1f} M voxels, about "
-        f"{budget.format_bytes(need)} to voxelize and analyse; the budget is {limit / 1e6:.1f} M voxels. "
-        f"{advice}; or pass tighter bounds, or raise max_voxels"
-    )
+    asked = f"resolution {resolution}" if voxel_size is None else f"voxel_size {voxel_size:g}"
+    return origin, size, shape, asked, extent, padding
 
 
 def _cast_axis(corners, box, axis, solid, votes):

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 
-from core.obj import read_obj  # noqa: F401  (the tests' and benchmarks' OBJ reader)
+from core.scenes.obj import read_obj  # noqa: F401  (the tests' and benchmarks' OBJ reader)
 
 ROOT = Path(__file__).resolve().parents[2]
 CANDIDATES = (ROOT.parent / "shared" / "scenes", Path("/work/shared/scenes"))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bench import claims
-from core import sampling
+from core.rays import routes
 
 CASES = {c.scene + ":" + c.origin: c for c in claims.CASES}
 
@@ -28,16 +28,16 @@ def test_ajar_door_back_room_is_one_region_behind_a_door_portal():
     lab = res.labels[tuple(ijk[inside].T)]
     share = np.bincount(lab).max() / len(lab)
     assert share > 0.9                                   # one large region (Fig. 5)
-    back = sampling.region_of(res, grid, s.points["back_room"])
-    main = sampling.region_of(res, grid, s.points["main_room"])
+    back = res.region_at(s.points["back_room"])
+    main = res.region_at(s.points["main_room"])
     assert back != main
     # every portal on the way from the back room to the main room is at the door
     plo, phi = s.passages["doorway"]
     pad = 2 * grid.voxel_size
-    path = sampling.route(res, back, main)
+    path = routes.route(res, back, main)
     for a, b in zip(path, path[1:]):
         p = next(p for p in res.portals if p.regions == (min(a, b), max(a, b)))
-        c, _, _ = sampling.portal_faces_world(p, grid)
+        c, _, _ = routes.portal_faces_world(p, grid)
         assert np.all((c > plo - pad) & (c < phi + pad)), (a, b)
 
 

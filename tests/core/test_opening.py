@@ -56,7 +56,7 @@ def test_opening_on_larger_rooms():
 def test_pass_inputs_are_lipschitz_along_the_axes_still_to_sweep():
     """The fast passes rely on it: D, and each partial dilation along the axes not yet swept,
     change by at most 1 per step."""
-    from core.opening import _dilate_axis
+    from core.analysis.opening import _dilate_axis
 
     rng = np.random.default_rng(4)
     for _ in range(300):
@@ -93,7 +93,7 @@ def test_opening_of_a_box_room_is_its_half_width():
 def test_wide_keys_give_the_same_result(monkeypatch):
     """Grids with large balls or long axes use 32-bit keys; the small test grids never would,
     so force them here and check the same oracle."""
-    import core.opening as op
+    import core.analysis.opening as op
 
     narrow = op._key_dtype
     monkeypatch.setattr(op, "_key_dtype", lambda n, rmax: (narrow(n, rmax)[0] + 14, np.uint32))

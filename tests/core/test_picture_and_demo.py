@@ -3,7 +3,7 @@ import json
 import numpy as np
 
 import core
-from core.picture import label_slice, read_png, region_colours, write_png
+from core.io.picture import label_slice, read_png, region_colours, write_png
 
 
 def test_png_round_trip(tmp_path):

@@ -3,18 +3,23 @@ import doctest
 import numpy as np
 import pytest
 
+import importlib
+import pkgutil
+
 import core
-import core.distance
-import core.labeling
-import core.opening
-import core.pipeline
-import core.portals
+
+MODULES = sorted(m.name for m in pkgutil.walk_packages(core.__path__, "core."))
+WITH_EXAMPLES = ("core.analysis.distance", "core.analysis.opening", "core.analysis.labeling",
+                 "core.analysis.portals", "core.analysis.pipeline", "core.voxels.voxelize", "core.voxels.mesh",
+                 "core.voxels.reachable", "core.voxels.raytrace", "core.budget", "core.io.polygons",
+                 "core.scenes.synthetic")
 
 
-@pytest.mark.parametrize("module", [core.distance, core.opening, core.labeling, core.portals, core.pipeline])
-def test_docstring_examples_run(module):
-    result = doctest.testmod(module)
-    assert result.attempted > 0 and result.failed == 0
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples_run(name):
+    result = doctest.testmod(importlib.import_module(name))
+    assert result.failed == 0
+    assert result.attempted > 0 or name not in WITH_EXAMPLES
 
 
 def test_result_contract():

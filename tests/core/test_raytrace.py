@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import core
-from core.raytrace import RayScene, embree_available
+from core.voxels.raytrace import RayScene, embree_available
 
 needs_embree = pytest.mark.skipif(not embree_available(), reason="embreex does not import here")
 

@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from core import samples
+from core.scenes import samples
 
 
 def _closed(tris):

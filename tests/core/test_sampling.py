@@ -4,20 +4,12 @@ Small hand-made grids only (a few thousand voxels); the scene's triangles are th
 of its scene voxels, so the grid and the geometry agree exactly.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
 
 import core
-from core import sampling
-
-
-@dataclass(frozen=True)
-class Grid:
-    solid: np.ndarray
-    origin: np.ndarray
-    voxel_size: float
+from core.rays import routes, sampling, tracing
+from core.scenes import samples
 
 
 def voxel_mesh(solid, origin, vs):
@@ -30,7 +22,7 @@ def voxel_mesh(solid, origin, vs):
             touch |= ~np.roll(pad, s, axis=ax)[1:-1, 1:-1, 1:-1]
     verts, tris = [], []
     for n, ijk in enumerate(np.argwhere(inner & touch)):
-        v, t = core.samples.box(origin + ijk * vs, origin + (ijk + 1) * vs)
+        v, t = samples.box(origin + ijk * vs, origin + (ijk + 1) * vs)
         verts.append(v)
         tris.append(t + 8 * n)
     return np.concatenate(verts), np.concatenate(tris)
@@ -51,9 +43,9 @@ def rooms(widths=(10, 10), door=2, shape_yz=(8, 8), vs=0.5):
     c0, c1 = (ny + 2) // 2 - door // 2, (nz + 2) // 2 - door // 2
     for wx in walls[:-1]:
         solid[wx, c0:c0 + door, c1:c1 + door] = False
-    g = Grid(solid, np.array([-1.0, 2.0, 0.5]), vs)
+    g = core.VoxelGrid(solid, np.array([-1.0, 2.0, 0.5]), vs)
     v, t = voxel_mesh(solid, g.origin, vs)
-    return g, core.analyze(solid), core.RayScene(v, t)
+    return g, core.analyze(g), core.RayScene(v, t)
 
 
 def centre(g, i, j, k):
@@ -67,7 +59,7 @@ def two_rooms():
 
 def test_local_sphere_is_uniform_with_constant_pdf(two_rooms):
     g, res, _ = two_rooms
-    rays = core.sample_rays(res, g, centre(g, 5, 4, 4), 4000, strategy="local", seed=1)
+    rays = core.sample_rays(res, centre(g, 5, 4, 4), 4000, strategy="local", seed=1)
     assert rays.origins.shape == rays.directions.shape == (4000, 3) and rays.pdf.shape == (4000,)
     np.testing.assert_allclose(np.linalg.norm(rays.directions, axis=1), 1)
     np.testing.assert_allclose(rays.pdf, 1 / (4 * np.pi))
@@ -80,7 +72,7 @@ def test_local_hemisphere_from_a_surface_point(two_rooms, hemisphere):
     g, res, _ = two_rooms
     floor = centre(g, 5, 4, 1) - [0, 0, 0.5 * g.voxel_size]   # on the floor's top face
     nrm = np.array([0, 0, 1.0])
-    rays = core.sample_rays(res, g, floor, 4000, normal=nrm, hemisphere=hemisphere, seed=2)
+    rays = core.sample_rays(res, floor, 4000, normal=nrm, hemisphere=hemisphere, seed=2)
     cos = rays.directions @ nrm
     assert cos.min() >= 0
     want = cos / np.pi if hemisphere == "cosine" else np.full(4000, 1 / (2 * np.pi))
@@ -94,11 +86,11 @@ def test_portal_rays_go_through_the_chosen_portal(two_rooms):
     assert len(res.portals) >= 1
     o = centre(g, 3, 2, 6)
     for i, p in enumerate(res.portals):
-        if sampling.region_of(res, g, o) not in p.regions:
+        if res.region_at(o) not in p.regions:
             continue
-        rays = core.sample_rays(res, g, o, 500, strategy="portal", portal=i, seed=3)
+        rays = core.sample_rays(res, o, 500, strategy="portal", portal=i, seed=3)
         assert np.all(rays.portal == i)
-        c, axis, area = sampling.portal_faces_world(p, g)
+        c, axis, area = routes.portal_faces_world(p, g)
         # every sampled point lies on one of the portal's faces, and the ray aims at it
         d = np.abs(rays.points[:, None, :] - c[None])
         on_plane = d[np.arange(len(d))[:, None], np.arange(len(c))[None], axis[None]] < 1e-9
@@ -125,10 +117,10 @@ def test_portal_pdf_integrates_to_the_portals_solid_angle(two_rooms, weight):
     """E[1 / pdf] over portal rays = solid angle of the portal seen from the origin."""
     g, res, _ = two_rooms
     o = centre(g, 2, 6, 2) + 0.13
-    rays = core.sample_rays(res, g, o, 20000, strategy="portal", weight=weight, seed=4)
+    rays = core.sample_rays(res, o, 20000, strategy="portal", weight=weight, seed=4)
     est = np.mean(1 / rays.pdf)
-    faces = [sampling.portal_faces_world(res.portals[i], g)
-             for i in sampling.portals_of(res, rays.region)]
+    faces = [routes.portal_faces_world(res.portals[i], g)
+             for i in routes.portals_of(res, rays.region)]
     c = np.concatenate([f[0] for f in faces])
     axis = np.concatenate([f[1] for f in faces])
     u = sampling._sphere(np.random.default_rng(5), 200000)
@@ -139,11 +131,11 @@ def test_portal_pdf_integrates_to_the_portals_solid_angle(two_rooms, weight):
 @pytest.mark.parametrize("route_by", ["length", "portals"])
 def test_target_aims_at_the_first_hop_of_the_route(route_by):
     g, res, _ = rooms(widths=(8, 8, 8), door=2)
-    a = sampling.region_of(res, g, centre(g, 4, 4, 4))
-    c = sampling.region_of(res, g, centre(g, 22, 4, 4))
-    path = sampling.route(res, a, c)
+    a = res.region_at(centre(g, 4, 4, 4))
+    c = res.region_at(centre(g, 22, 4, 4))
+    path = routes.route(res, a, c)
     assert path[0] == a and path[-1] == c and len(path) >= 3
-    rays = core.sample_rays(res, g, centre(g, 4, 4, 4), 200, strategy="portal",
+    rays = core.sample_rays(res, centre(g, 4, 4, 4), 200, strategy="portal",
                             target=centre(g, 22, 4, 4), seed=6, route_by=route_by)
     for i in np.unique(rays.portal):
         assert set(res.portals[i].regions) == {a, path[1]}
@@ -152,17 +144,17 @@ def test_target_aims_at_the_first_hop_of_the_route(route_by):
 def test_outcomes_portal_rays_reach_the_next_room_local_rays_do_not(two_rooms):
     g, res, scene = two_rooms
     o = centre(g, 3, 2, 6)
-    a = sampling.region_of(res, g, o)
-    b = sampling.region_of(res, g, centre(g, 16, 4, 4))
+    a = res.region_at(o)
+    b = res.region_at(centre(g, 16, 4, 4))
     assert a != b
-    rays = core.sample_rays(res, g, o, 300, strategy="portal", target=centre(g, 16, 4, 4), seed=7)
-    out = core.trace_outcomes(res, g, scene, rays)
-    hop = sampling.route(res, a, b)[1]
+    rays = core.sample_rays(res, o, 300, strategy="portal", target=centre(g, 16, 4, 4), seed=7)
+    out = core.trace_outcomes(res, scene, rays)
+    hop = routes.route(res, a, b)[1]
     assert out.exit_rate == 1.0 and np.all(out.first_region == hop)
     assert np.all(out.exit_portal == rays.portal)
     assert np.all(out.exit_distance <= out.distance)
     assert out.reach_rate(b) > 0.5
-    local = core.trace_outcomes(res, g, scene, core.sample_rays(res, g, o, 300, seed=7))
+    local = core.trace_outcomes(res, scene, core.sample_rays(res, o, 300, seed=7))
     assert local.reach_rate(b) < 0.1
     assert np.all(local.hit_first | local.exited)
 
@@ -170,7 +162,7 @@ def test_outcomes_portal_rays_reach_the_next_room_local_rays_do_not(two_rooms):
 def test_walk_visits_the_voxels_a_dense_march_visits(two_rooms):
     g, res, _ = two_rooms
     rng = np.random.default_rng(8)
-    shape, g0, vs = sampling._grid_frame(g)
+    shape, g0, vs = g.shape, g.origin, np.full(3, g.voxel_size)
     o = g0 + rng.random((50, 3)) * vs * np.array(shape)
     d = sampling._sphere(rng, 50)
     tend = np.full(50, 6.0)
@@ -181,7 +173,7 @@ def test_walk_visits_the_voxels_a_dense_march_visits(two_rooms):
             seen[r].add(v)
         return np.zeros(len(idx), bool)
 
-    sampling._walk(shape, g0, vs, o, d, tend, visit)
+    tracing._walk(shape, g0, vs, o, d, tend, visit)
     for r in range(50):
         ts = np.linspace(0, 6.0, 20000)
         ijk = np.floor((o[r] + ts[:, None] * d[r] - g0) / vs).astype(int)
@@ -198,49 +190,49 @@ def test_visibility_in_a_concave_region():
     solid[1:14, 1:6, 1:6] = False      # bar of the L, along x
     solid[1:6, 1:15, 1:6] = False      # arm of the L, along y
     solid[14:17, 2:4, 2:4] = False     # a narrow niche at the end of the bar
-    g = Grid(solid, np.zeros(3), 1.0)
-    res = core.analyze(solid)
+    g = core.VoxelGrid(solid, np.zeros(3), 1.0)
+    res = core.analyze(g)
     v, t = voxel_mesh(solid, g.origin, 1.0)
     scene = core.RayScene(v, t)
     hidden, seen = centre(g, 3, 12, 3), centre(g, 8, 3, 3)
-    assert sampling.region_of(res, g, hidden) == sampling.region_of(res, g, seen)
-    plain = core.trace_outcomes(res, g, scene, core.sample_rays(res, g, hidden, 200, strategy="portal", seed=9))
+    assert res.region_at(hidden) == res.region_at(seen)
+    with pytest.warns(core.ShadowWarning, match="shadow"):  # said, not silently aimed at a wall
+        hidden_rays = core.sample_rays(res, hidden, 200, strategy="portal", seed=9)
+    assert not hidden_rays.visible.any()
+    plain = core.trace_outcomes(res, scene, hidden_rays)
     assert plain.exit_rate < 0.05                      # every portal point is hidden
     with pytest.raises(ValueError, match="visible"):
-        core.sample_rays(res, g, hidden, 200, strategy="portal", visibility=True)
+        core.sample_rays(res, hidden, 200, strategy="portal", visibility=True)
     for scene_arg in (None, scene):
-        rays = core.sample_rays(res, g, seen, 200, strategy="portal", visibility=True, scene=scene_arg, seed=9)
-        assert core.trace_outcomes(res, g, scene, rays).exit_rate == 1.0
+        rays = core.sample_rays(res, seen, 200, strategy="portal", visibility=True, scene=scene_arg, seed=9)
+        assert core.trace_outcomes(res, scene, rays).exit_rate == 1.0
 
 
 def test_seed_reproduces(two_rooms):
     g, res, _ = two_rooms
     o = centre(g, 3, 2, 6)
-    a = core.sample_rays(res, g, o, 50, strategy="portal", seed=11)
-    b = core.sample_rays(res, g, o, 50, strategy="portal", seed=11)
+    a = core.sample_rays(res, o, 50, strategy="portal", seed=11)
+    b = core.sample_rays(res, o, 50, strategy="portal", seed=11)
     np.testing.assert_array_equal(a.directions, b.directions)
 
 
 def test_clear_errors(two_rooms):
     g, res, _ = two_rooms
     with pytest.raises(ValueError, match="inside geometry"):
-        core.sample_rays(res, g, centre(g, 0, 0, 0), 5)
+        core.sample_rays(res, centre(g, 0, 0, 0), 5)
     with pytest.raises(ValueError, match="outside the voxel grid"):
-        core.sample_rays(res, g, [-100.0, 0, 0], 5)
+        core.sample_rays(res, [-100.0, 0, 0], 5)
     with pytest.raises(ValueError, match="strategy"):
-        core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="bdpt")
+        core.sample_rays(res, centre(g, 3, 3, 3), 5, strategy="bdpt")
     with pytest.raises(ValueError, match="not both"):
-        core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="portal", portal=0, target=centre(g, 16, 4, 4))
+        core.sample_rays(res, centre(g, 3, 3, 3), 5, strategy="portal", portal=0, target=centre(g, 16, 4, 4))
     with pytest.raises(ValueError, match="route_by"):
-        core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="portal", target=centre(g, 16, 4, 4), route_by="x")
+        core.sample_rays(res, centre(g, 3, 3, 3), 5, strategy="portal", target=centre(g, 16, 4, 4), route_by="x")
     with pytest.raises(ValueError, match="portal must be an index"):
-        core.sample_rays(res, g, centre(g, 3, 3, 3), 5, strategy="portal", portal=99)
+        core.sample_rays(res, centre(g, 3, 3, 3), 5, strategy="portal", portal=99)
     one = np.ones((6, 6, 6), bool)
     one[1:5, 1:5, 1:5] = False
-    g1 = Grid(one, np.zeros(3), 1.0)
     r1 = core.analyze(one)
     if r1.stats["regions"] == 1:
         with pytest.raises(ValueError, match="has no portal"):
-            core.sample_rays(r1, g1, [2.5, 2.5, 2.5], 5, strategy="portal")
-    with pytest.raises(ValueError, match="shape"):
-        core.sample_rays(r1, g, centre(g, 3, 3, 3), 5)
+            core.sample_rays(r1, [2.5, 2.5, 2.5], 5, strategy="portal")

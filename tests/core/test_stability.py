@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import core
-from core import samples, sampling
+from core.rays import routes
+from core.scenes import samples
 
 GAP = 1.0 * math.sin(math.radians(20))      # the ajar door's gap, metres
 
@@ -31,7 +32,7 @@ def analyse(scene, n, shift=(0, 0, 0), angle=0.0):
 
     grid = core.voxelize(fwd(scene.vertices), scene.triangles, voxel_size=vs,
                          bounds=[lo - 2 * vs, hi + 2 * vs], fill=True)
-    return grid, core.analyze(grid.solid), fwd, back
+    return grid, core.analyze(grid), fwd, back
 
 
 def passage_portal(scene, grid, res, fwd, back, passage):
@@ -42,7 +43,7 @@ def passage_portal(scene, grid, res, fwd, back, passage):
     lo, hi = tc.min(0) - grid.voxel_size, tc.max(0) + grid.voxel_size
     cs, areas = [], []
     for p in res.portals:
-        c, _, a = sampling.portal_faces_world(p, grid)
+        c, _, a = routes.portal_faces_world(p, grid)
         m = np.all((c > lo) & (c < hi), axis=1)
         if m.any():
             cs.append(c)
@@ -58,25 +59,25 @@ def passage_portal(scene, grid, res, fwd, back, passage):
 def test_closed_door_warns_and_the_suggested_resolution_opens_it():
     s = samples.ajar_door()
     grid = core.voxelize(s.vertices, s.triangles, resolution=48, fill=True)   # gap ~1.4 voxels
-    res = core.analyze(grid.solid)
+    res = core.analyze(grid)
     with pytest.warns(core.PassageClosedWarning, match=r"Try resolution=(\d+)") as rec:
-        assert not core.check_passage(res, grid, s.points["back_room"], s.points["main_room"], gap_width=GAP)
+        assert not core.check_passage(res, s.points["back_room"], s.points["main_room"], gap_width=GAP)
     n = int(str(rec[0].message).rsplit("resolution=", 1)[1].rstrip("."))
     with pytest.raises(ValueError, match="finer grid"):
-        core.sample_rays(res, grid, s.points["back_room"], 8, strategy="portal", target=s.points["main_room"])
+        core.sample_rays(res, s.points["back_room"], 8, strategy="portal", target=s.points["main_room"])
     grid = core.voxelize(s.vertices, s.triangles, resolution=n, fill=True)
-    res = core.analyze(grid.solid)
+    res = core.analyze(grid)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert core.check_passage(res, grid, s.points["back_room"], s.points["main_room"], gap_width=GAP)
+        assert core.check_passage(res, s.points["back_room"], s.points["main_room"], gap_width=GAP)
 
 
 def test_gap_of_two_voxels_or_more_stays_open():
     s = samples.ajar_door()
     for n in (70, 96):      # 2.0 and 2.8 voxels across the gap
         grid = core.voxelize(s.vertices, s.triangles, resolution=n, fill=True)
-        res = core.analyze(grid.solid)
-        assert core.check_passage(res, grid, s.points["back_room"], s.points["main_room"], warn=False)
+        res = core.analyze(grid)
+        assert core.check_passage(res, s.points["back_room"], s.points["main_room"], warn=False)
 
 
 # ------------------------------------------------------------------ sub-voxel shifts, small rotations
@@ -97,7 +98,7 @@ def test_sub_voxel_shifts_keep_the_major_portal(name, passage, n, a, b):
         c, area = passage_portal(s, grid, res, fwd, back, passage)
         assert np.linalg.norm(c - ref_c) <= 4 * grid.voxel_size, shift      # measured <= 3.7
         assert 0.5 <= area / ref_a <= 2.0, shift
-        assert core.check_passage(res, grid, fwd(s.points[a]), fwd(s.points[b]), warn=False)
+        assert core.check_passage(res, fwd(s.points[a]), fwd(s.points[b]), warn=False)
 
 
 def _pass(s, n):
@@ -114,7 +115,7 @@ def test_small_rotations_keep_the_major_portal(name, passage, n, a, b):
         c, area = passage_portal(s, grid, res, fwd, back, passage)
         assert np.linalg.norm(c - ref_c) <= 2 * grid.voxel_size, angle     # measured <= 1.1
         assert 0.5 <= area / ref_a <= 2.0, angle
-        assert core.check_passage(res, grid, fwd(s.points[a]), fwd(s.points[b]), warn=False)
+        assert core.check_passage(res, fwd(s.points[a]), fwd(s.points[b]), warn=False)
 
 
 @pytest.mark.xfail(strict=True, reason="known weakness: turning the 12 m corridor by 1 degree makes its "
@@ -158,7 +159,7 @@ def test_a_missing_ceiling_patch_is_reported_as_a_leak():
 
 
 def _shared_scene(name):
-    from core.obj import read_obj
+    from core.scenes.obj import read_obj
     from scenes import scene_path
 
     path = scene_path(name)
@@ -182,7 +183,7 @@ def test_detached_forest_parts_are_reassigned_and_regions_stay_connected():
     import cc3d
     v, t = _shared_scene("oa_rpg3dm2")
     grid = core.voxelize(v, t, resolution=64)
-    res = core.analyze(grid.solid)
+    res = core.analyze(grid)
     assert res.stats["detached_parts"] > 0 and res.stats["reassigned_voxels"] > 0   # 3 parts, 20 voxels
     lab = res.labels
     for r in res.regions:

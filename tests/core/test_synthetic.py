@@ -4,7 +4,9 @@ import cc3d
 import numpy as np
 import pytest
 
-from core.synthetic import ajar_door_grid, two_rooms
+import core
+from core.scenes import samples
+from core.scenes.synthetic import two_rooms
 
 
 def _empty_parts(solid):
@@ -38,7 +40,15 @@ def test_two_rooms_refuses_tiny_grids():
         two_rooms(8)
 
 
-def test_ajar_door_connects_the_rooms_only_when_open():
-    assert ajar_door_grid().shape == (72, 118, 28)
-    assert _empty_parts(ajar_door_grid(angle=0.0)) == 2
-    assert _empty_parts(ajar_door_grid(angle=12.0)) == 1
+def _rooms_joined(angle):
+    s = samples.ajar_door(door_angle_deg=angle)
+    g = core.voxelize(s.vertices, s.triangles, voxel_size=0.1, padding=0)
+    parts = cc3d.connected_components(~g.solid, connectivity=6)
+    back, main = (parts[tuple(g.to_voxel(s.points[k]))] for k in ("back_room", "main_room"))
+    return g.shape, back > 0 and main > 0 and back == main
+
+
+def test_ajar_door_is_the_papers_grid_and_joins_the_rooms_only_when_open():
+    shape, joined = _rooms_joined(20.0)
+    assert shape == (72, 118, 28) and joined  # the paper's Fig. 5 resolution
+    assert not _rooms_joined(0.0)[1]

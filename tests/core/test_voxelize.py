@@ -10,8 +10,8 @@ import trimesh
 
 import core
 from core import budget
-from core.raytrace import RayScene, embree_available
-from core.voxelize import VoxelGrid, keep_reachable, voxelize
+from core.voxels.raytrace import RayScene, embree_available
+from core import VoxelGrid, keep_reachable, voxelize
 from tests.core.scenes import read_obj, scene_path, scenes_dir
 
 # --- closed and thin test meshes; each comes with "surely inside" for points in its frame ---
@@ -406,8 +406,8 @@ GOOD_V, GOOD_T, _ = box()
     (GOOD_V, np.zeros((0, 3), int), {}, "no triangles"),
     (np.zeros((3, 3)), [[0, 1, 2]], {}, "zero area"),
     ([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1, 2]], {}, "zero area"),
-    (np.vstack([GOOD_V[:-1], [np.nan, 0, 0]]), GOOD_T, {}, "NaN or infinite"),
-    (np.vstack([GOOD_V[:-1], [np.inf, 0, 0]]), GOOD_T, {}, "NaN or infinite"),
+    (np.full((8, 3), np.nan), GOOD_T, {}, "NaN or infinite"),
+    (np.vstack([np.full((7, 3), np.inf), [[0, 0, 0]]]), GOOD_T, {}, "NaN or infinite"),
     (GOOD_V, GOOD_T + 1, {}, "outside 0..7"),
     (GOOD_V, -GOOD_T, {}, "outside 0..7"),
     (GOOD_V[:, :2], GOOD_T, {}, r"\(n, 3\)"),
@@ -429,22 +429,37 @@ def test_bad_input_is_refused_clearly(vertices, triangles, kw, message):
         voxelize(vertices, triangles, **kw)
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_triangles_with_a_non_finite_corner_are_skipped_and_counted(bad):
+    """The one triangle policy: a NaN vertex loses its triangles, and the count says so."""
+    v, t, _ = box()
+    v = np.vstack([v, [[bad, 0, 0]]])
+    t = np.vstack([t, [[0, 1, 8], [8, 2, 3]]])
+    g = voxelize(v, t, resolution=10)
+    assert (g.skipped_triangles, g.non_finite_triangles) == (2, 2)
+    np.testing.assert_array_equal(g.solid, voxelize(v[:8], t[:-2], resolution=10).solid)
+    assert core.RayScene(v, t, backend="numpy").skipped_triangles == 2
+
+
 def test_over_budget_says_what_it_needs_and_what_fits():
     v, t, _ = box()
+    cap = 1_000_000 * budget.bytes_per_voxel()
     with pytest.raises(ValueError, match=r"M voxels.*GB.*resolution=(\d+)") as err:
-        voxelize(v, t, resolution=2000, max_voxels=1_000_000)
+        voxelize(v, t, resolution=2000, max_bytes=cap)
     fits = int(err.value.args[0].split("resolution=")[-1].split()[0])
-    assert math.prod(voxelize(v, t, resolution=fits, max_voxels=1_000_000).shape) <= 1_000_000
+    assert math.prod(voxelize(v, t, resolution=fits, max_bytes=cap).shape) <= 1_000_000
     with pytest.raises(ValueError, match="budget"):
-        voxelize(v, t, resolution=fits + 1, max_voxels=1_000_000)
-    with pytest.raises(ValueError, match="budget"):  # the default budget refuses 8 billion voxels
+        voxelize(v, t, resolution=fits + 1, max_bytes=cap)
+    with pytest.raises(ValueError, match="budget"):  # the default budget refuses 64 billion voxels
         voxelize(v, t, resolution=4000)
+    with pytest.raises(ValueError, match="from 1 to 32767"):
+        voxelize(v, t, resolution=40000)
 
 
 def test_budget_covers_what_the_analysis_allocates():
     import tracemalloc
 
-    from core.synthetic import two_rooms
+    from core.scenes.synthetic import two_rooms
 
     solid = two_rooms(96, height=96)
     tracemalloc.start()
@@ -462,7 +477,7 @@ def test_budget_helpers():
     # a 0.8 m door in a 20 m building: at least 2 voxels across it
     res = core.suggest_resolution([20.0, 12.0, 6.0], 0.8)
     assert res == 50 and 20.0 / res <= 0.8 / 2
-    capped = core.suggest_resolution([20.0, 12.0, 6.0], 0.01, max_voxels=2_000_000)
+    capped = core.suggest_resolution([20.0, 12.0, 6.0], 0.01, max_bytes=2_000_000 * budget.bytes_per_voxel())
     assert math.prod(budget.grid_shape([20.0, 12.0, 6.0], 20.0 / capped, 1)) <= 2_000_000
     assert math.prod(budget.grid_shape([20.0, 12.0, 6.0], 20.0 / (capped + 1), 1)) > 2_000_000
     with pytest.raises(ValueError, match="narrowest opening"):

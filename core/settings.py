@@ -1,0 +1,97 @@
+"""One settings object for a whole extraction, checked once, where it is made.
+
+The panel (:mod:`openportals_addon.properties`), the command line and the tests build a
+:class:`Settings`; :func:`core.extract` and everything below it trust it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .analysis.pipeline import check_labeling
+from .analysis.validate import check_border
+from .budget import DEFAULT_MAX_BYTES
+from .voxels.voxelize import check_size
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What one extraction needs.
+
+    Attributes
+    ----------
+    resolution : int, voxels along the longest side of the bounds (1..32767), used unless
+        ``voxel_size`` or ``narrowest_opening`` is given.
+    voxel_size : float or None, the voxel edge in world units.
+    narrowest_opening : float or None, world units: the width of the narrowest door, gap or
+        window that must stay open; the resolution is then the one that puts three voxels
+        across it (:func:`core.suggest_resolution`), within the memory budget.
+    padding : int, empty voxels around the meshes' box (not around explicit ``bounds``).
+    bounds : ((xmin, ymin, zmin), (xmax, ymax, zmax)) or None, the world box to model.
+    fill : bool, treat meshes as closed solids and make their inside scene.
+    seeds : tuple of (x, y, z) world points or None: keep only the empty space 6-connected
+        to one of them (:func:`core.keep_reachable`).
+    border : {"empty", "solid"}, what lies outside the grid (:func:`core.analyze`).
+    labeling : {"forest", "opening"}, Lf (Definition 9, the paper's method) or LΩ (Definition 6).
+    max_bytes : int, refuse grids whose voxelizing and analysis would need more memory.
+
+    Raises
+    ------
+    ValueError when a value is out of range, naming the range.
+    """
+
+    resolution: int = 128
+    voxel_size: float | None = None
+    narrowest_opening: float | None = None
+    padding: int = 1
+    bounds: tuple | None = None
+    fill: bool = False
+    seeds: tuple | None = None
+    border: str = "empty"
+    labeling: str = "forest"
+    max_bytes: int = DEFAULT_MAX_BYTES
+
+    def __post_init__(self):
+        res, size, padding, bounds = check_size(None if self.voxel_size is not None else self.resolution,
+                                                self.voxel_size, self.padding, self.bounds)
+        if self.narrowest_opening is not None:
+            w = _number(self.narrowest_opening)
+            if not (math.isfinite(w) and w > 0):
+                raise ValueError(f"the narrowest opening must be a positive width (> 0); got {self.narrowest_opening!r}")
+            object.__setattr__(self, "narrowest_opening", w)
+        check_border(self.border)
+        check_labeling(self.labeling)
+        if isinstance(self.max_bytes, bool) or not isinstance(self.max_bytes, (int, np.integer)) or self.max_bytes <= 0:
+            raise ValueError(f"the memory budget must be a positive number of bytes (> 0); got {self.max_bytes!r}")
+        if res is not None:
+            object.__setattr__(self, "resolution", res)
+        object.__setattr__(self, "voxel_size", size)
+        object.__setattr__(self, "padding", padding)
+        object.__setattr__(self, "bounds", None if bounds is None else tuple(map(tuple, bounds.tolist())))
+        object.__setattr__(self, "fill", bool(self.fill))
+        object.__setattr__(self, "max_bytes", int(self.max_bytes))
+        object.__setattr__(self, "seeds", _points(self.seeds))
+
+    def replace(self, **changes) -> "Settings":
+        """A copy with ``changes`` applied, checked like a new one."""
+        return replace(self, **changes)
+
+
+def _number(x) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _points(seeds):
+    if seeds is None:
+        return None
+    p = np.asarray(seeds, dtype=np.float64) if len(seeds) else np.zeros((0, 3))
+    p = p.reshape(-1, 3) if p.size % 3 == 0 and p.ndim <= 2 else p
+    if p.ndim != 2 or p.shape[1] != 3 or not np.isfinite(p).all():
+        raise ValueError(f"seeds must be world points (x, y, z) with finite coordinates; got {seeds!r}")
+    return tuple(map(tuple, p.tolist()))
