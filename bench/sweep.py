@@ -40,7 +40,7 @@ from core.scenes import samples  # noqa: E402
 from core.scenes.obj import read_obj  # noqa: E402
 from tests.core.scenes import scenes_dir  # noqa: E402
 
-SCENES_DIR = str(scenes_dir() or "../shared/scenes")  # shared/ beside the repo, or /work/shared
+SCENES_DIR = str(scenes_dir() or "../shared/scenes")  # shared/ beside the checkout
 REAL = ("cornell_box", "sponza_crytek_lowpoly", "oa_rpg3dm2")
 # sample scene -> (claim origin, claim target, passage whose portals are tracked)
 SAMPLE_CASES = {

@@ -19,7 +19,7 @@ pipeline call that the add-on, the command line, the demo and the tests share;
 :mod:`core.budget` holds the memory figures and :func:`suggest_resolution`.
 """
 
-from . import budget
+from . import budget, scenes
 from .analysis import (AnalysisResult, ForestLabeling, OpeningForest, Portal, Region, analyze,
                        chessboard_distance, extract_portals, forest_labeling, forest_roots, opening_forest,
                        opening_labeling, region_graph, region_roots)
@@ -41,5 +41,6 @@ __all__ = [
     "OUTCOMES", "PassageClosedWarning", "RayOutcomes", "Rays", "ShadowWarning", "check_passage",
     "reaches_box", "route", "sample_rays", "trace_outcomes",
     # the pipeline
-    "Cancelled", "Extraction", "Job", "Settings", "budget", "estimate_bytes", "extract", "suggest_resolution",
+    "Cancelled", "Extraction", "Job", "Settings", "budget", "estimate_bytes", "extract", "scenes",
+    "suggest_resolution",
 ]

@@ -1,19 +1,20 @@
-"""OpenPortals, the Blender glue: settings, operators, panels, objects, export, command line.
+"""OpenPortals, the Blender glue: properties, operators, panels, objects, export, command line.
 
-Thin: it gathers triangles from Blender, calls the core through :mod:`.run`, and turns the
-result into Blender data. The modules without bpy (:mod:`.run`, :mod:`.geometry`,
-:mod:`.exchange`, :mod:`.rays`) import without Blender; the others are loaded by
-:func:`register`.
+Thin: it reads the scene (:mod:`.scene`, :mod:`.session`), hands plain arrays and one
+:class:`core.Settings` to the core, and turns the :class:`core.Extraction` into Blender data
+(:mod:`.objects`). Every module here touches bpy; everything that could run without Blender
+lives in the core (``from .. import core``: the repository root is the extension package).
 """
+
+import bpy
+
+from . import cli, operators, panels, properties
 
 _cli_handle = None
 
 
 def register():
     global _cli_handle
-    import bpy
-
-    from . import cli, operators, panels, properties
     if hasattr(bpy.types.Scene, "openportals"):
         return  # already registered
     properties.register()
@@ -25,9 +26,6 @@ def register():
 
 def unregister():
     global _cli_handle
-    import bpy
-
-    from . import operators, panels, properties
     if not hasattr(bpy.types.Scene, "openportals"):
         return  # not registered
     if _cli_handle is not None:

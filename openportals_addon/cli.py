@@ -1,8 +1,10 @@
 """The command line: ``blender -b scene.blend -c openportals extract --resolution 128 --out DIR``.
 
-The same :func:`main` runs under the ``bpy`` module (``python -m openportals_addon ...``) and
-:func:`extract` / :func:`demo` are the Python functions behind it. Exit code 0 on success,
-1 on bad input (message on stderr), 2 on bad arguments.
+The same :func:`main` runs under the ``bpy`` module (``python -m tools.openportals ...``), and
+:func:`extract` / :func:`demo` are the Python functions behind it. Everything the arguments say
+is checked before any work starts. Exit codes: 0 success; 1 the scene could not be used (Blender
+could not open the file, no mesh, over the memory budget: a message on stderr, nothing written);
+2 bad arguments (unknown, out of range, an output folder that cannot be written).
 """
 
 import argparse
@@ -13,9 +15,14 @@ import time
 
 import bpy
 
-from . import export, operators, run
+from .. import core
+from . import export, operators, render, sample_scene
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(ValueError):
+    """An argument is wrong: exit code 2."""
 
 
 def _parser():
@@ -26,15 +33,18 @@ def _parser():
     def common(sp):
         sp.add_argument("--blend", help="open this .blend first (default: the file Blender has loaded)")
         sp.add_argument("--scene", help="scene name (default: the active scene)")
-        sp.add_argument("--resolution", type=int, help="voxels along the longest side")
-        sp.add_argument("--voxel-size", type=float, help="voxel side in scene units (overrides --resolution)")
-        sp.add_argument("--budget-mb", type=float, help="memory budget in MB")
+        size = sp.add_mutually_exclusive_group()
+        size.add_argument("--resolution", type=int, help="voxels along the longest side (1 to 32767)")
+        size.add_argument("--voxel-size", type=float, help="voxel side in scene units (> 0)")
+        size.add_argument("--narrowest-opening", type=float, metavar="WIDTH",
+                          help="choose the resolution that keeps an opening this wide open (scene units, > 0)")
+        sp.add_argument("--budget-mb", type=float, help="memory budget in MB (> 0)")
         sp.add_argument("--border", choices=["empty", "solid"])
         sp.add_argument("--labeling", choices=["forest", "opening"])
         sp.add_argument("--collection", help="only the objects of this collection")
         sp.add_argument("--bounds", help="name of an object whose bounding box is the grid")
         sp.add_argument("--out", required=True, help="output directory")
-        sp.add_argument("--formats", default="ply,json,gltf", help="comma separated: ply,json,gltf,usd")
+        sp.add_argument("--formats", default="ply,json,gltf", help="comma separated: " + ",".join(export.FORMATS))
         sp.add_argument("--save", metavar="BLEND", help="save the scene with the results to this .blend")
 
     ex = sub.add_parser("extract", help="extract portals and write the exports")
@@ -48,30 +58,78 @@ def _parser():
     return p
 
 
-def apply_settings(scene, resolution=None, voxel_size=None, budget_mb=None, border=None, labeling=None,
-                   collection=None, bounds=None):
-    """Write command-line style overrides into the scene's OpenPortals settings."""
-    p = scene.openportals
-    if resolution is not None:
-        p.size_mode, p.resolution = "RESOLUTION", resolution
-    if voxel_size is not None:
-        p.size_mode, p.voxel_size = "VOXEL_SIZE", voxel_size
-    if budget_mb is not None:
-        p.memory_budget_mb = budget_mb
-    if border is not None:
-        p.border = border.upper()
-    if labeling is not None:
-        p.labeling = labeling.upper()
-    if collection is not None:
-        c = bpy.data.collections.get(collection)
-        if c is None:
-            raise run.OpenPortalsError(f"No collection named '{collection}'")
-        p.source, p.collection = "COLLECTION", c
-    if bounds is not None:
-        o = bpy.data.objects.get(bounds)
-        if o is None:
-            raise run.OpenPortalsError(f"No object named '{bounds}'")
-        p.bounds_object = o
+def overrides_of(a) -> dict:
+    """The run's :class:`core.Settings` keywords from the arguments, checked now (before any
+    work): a value out of range is a :class:`UsageError` naming the range."""
+    ov = {}
+    if a.resolution is not None:
+        ov["resolution"] = a.resolution
+    if a.voxel_size is not None:
+        ov["voxel_size"] = a.voxel_size
+    if a.narrowest_opening is not None:
+        ov.update(narrowest_opening=a.narrowest_opening, voxel_size=None)
+    if a.budget_mb is not None:
+        if not a.budget_mb > 0:
+            raise UsageError(f"--budget-mb must be a positive number of MB (> 0); got {a.budget_mb:g}")
+        ov["max_bytes"] = int(a.budget_mb * 2**20)
+    for key in ("border", "labeling"):
+        if getattr(a, key) is not None:
+            ov[key] = getattr(a, key)
+    try:
+        core.Settings(**ov)
+    except ValueError as exc:
+        raise UsageError(str(exc).replace("voxel_size", "--voxel-size").replace("resolution must", "--resolution must")) from exc
+    return ov
+
+
+def _formats(text) -> tuple:
+    formats = tuple(f.strip() for f in text.split(",") if f.strip())
+    bad = sorted(set(formats) - set(export.FORMATS))
+    if bad:
+        raise UsageError(f"unknown format(s) {', '.join(bad)} for --formats; choose from {', '.join(export.FORMATS)}")
+    return formats
+
+
+def check_out(path):
+    """The output folder exists (or can be made) and can be written, before any work starts."""
+    try:
+        os.makedirs(path, exist_ok=True)
+        probe = os.path.join(path, ".openportals-write-test")
+        with open(probe, "w"):
+            pass
+        os.remove(probe)
+    except OSError as exc:
+        raise UsageError(f"cannot write to the output folder {path!r}: {exc.strerror or exc}") from exc
+
+
+def requested_blend(argv=None):
+    """The .blend file given to Blender itself (``blender -b FILE.blend -c openportals ...``), or None."""
+    argv = list(sys.argv if argv is None else argv)
+    stops = [argv.index(s) for s in ("-c", "--command") if s in argv]
+    if not stops:  # not Blender's own command line (the bpy module, a script)
+        return None
+    argv = argv[:min(stops)]
+    files = [x for x in argv[1:] if x.lower().endswith(".blend")]
+    return files[-1] if files else None
+
+
+def check_opened(requested):
+    """Blender falls back to its default scene when it cannot read the file it was given: refuse
+    to analyse that scene instead."""
+    if requested is None:
+        return
+    have = bpy.data.filepath
+    if not have or os.path.realpath(have) != os.path.realpath(requested):
+        raise ValueError(f"Blender could not open {requested!r} (missing or not a .blend file); "
+                         "nothing was analysed")
+
+
+def open_blend(path):
+    try:
+        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(path))
+    except RuntimeError as exc:
+        raise ValueError(f"Blender could not open {path!r} (missing or not a .blend file): "
+                         f"{str(exc).strip().splitlines()[-1]}") from exc
 
 
 def _scene(name):
@@ -79,141 +137,92 @@ def _scene(name):
         return bpy.context.scene
     s = bpy.data.scenes.get(name)
     if s is None:
-        raise run.OpenPortalsError(f"No scene named '{name}'")
+        raise ValueError(f"No scene named '{name}'")
     return s
 
 
-def extract(out_dir, scene=None, formats=("ply", "json", "gltf"), render=None, save=None, **overrides):
+def apply_choices(scene, collection=None, bounds=None):
+    """Write the arguments that name Blender data into the scene's OpenPortals settings."""
+    p = scene.openportals
+    if collection is not None:
+        c = bpy.data.collections.get(collection)
+        if c is None:
+            raise ValueError(f"No collection named '{collection}'")
+        p.source, p.collection = "COLLECTION", c
+    if bounds is not None:
+        o = bpy.data.objects.get(bounds)
+        if o is None:
+            raise ValueError(f"No object named '{bounds}'")
+        p.bounds_object = o
+
+
+def extract(out_dir, scene=None, formats=("ply", "json", "gltf"), render_png=None, save=None, collection=None,
+            bounds=None, **overrides):
     """Extract portals of ``scene`` (default: the active one), make the objects, write the
-    exports into ``out_dir``. Returns ``(extraction, {format: path})``."""
+    exports into ``out_dir``. ``overrides`` are :class:`core.Settings` keywords for this run
+    (the scene's panel settings are left as they are). Returns ``(extraction, {format: path})``."""
     scene = scene or bpy.context.scene
-    apply_settings(scene, **overrides)
-    progress = operators._progress_printer
-    ex = operators.extract_scene(bpy.context, scene, progress=progress)
+    apply_choices(scene, collection, bounds)
+    ex = operators.extract_scene(bpy.context, scene, progress=operators._progress_printer, **overrides)
     paths = export.export_all(scene, ex, out_dir, formats=tuple(formats))
-    if render:
-        paths["render"] = render_overlays(scene, ex, render)
+    if render_png:
+        paths["render"] = render.render_overlays(scene, ex, render_png)
     if save:
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(save), copy=True)
         paths["blend"] = save
+    stats = dict(scene.openportals.stats)
     with open(os.path.join(out_dir, "stats.json"), "w") as f:
-        json.dump(scene.openportals.stats, f, indent=1)
+        json.dump(stats, f, indent=1)
     paths["stats"] = os.path.join(out_dir, "stats.json")
+    if stats.get("skipped"):
+        print(f"OpenPortals: warning: {stats['skipped']}", file=sys.stderr, flush=True)
     return ex, paths
 
 
-def cut_height(extraction):
-    """World z just below the ceiling: the bottom of the highest run of voxel layers that are
-    mostly scene (a ceiling or roof); just above the top scene voxel if there is none."""
-    import numpy as np
-
-    g = extraction.grid
-    frac = extraction.grid.solid.mean(axis=(0, 1))
-    z = np.flatnonzero(frac > 0.5)
-    if len(z) == 0 or z[-1] < 0.5 * len(frac):
-        k = int(np.flatnonzero(frac > 0).max()) + 1 if frac.any() else len(frac)
-    else:
-        k = int(z[-1])
-        while k > 0 and frac[k - 1] > 0.5:
-            k -= 1
-    return float(g.origin[2] + (k - 0.25) * g.voxel_size)
-
-
-def render_overlays(scene, extraction, path, engine="CYCLES", samples=16, size=(800, 500)):
-    """Render the region overlays and portals from above, cut below the ceiling (an orthographic
-    camera whose near clip plane lies inside the top voxel layer), hiding the scene's own meshes.
-
-    Cycles on the CPU, ``samples`` samples, denoising off. The scene's settings that this
-    changes are restored afterwards; a temporary camera and light are removed.
-    """
-    from . import objects
-    import numpy as np
-
-    g = extraction.grid
-    lo, hi = g.origin, g.origin + np.array(g.shape) * g.voxel_size
-    ours = set()
-    root = bpy.data.collections.get(objects.COLLECTION)
-    if root is not None:
-        ours = set(root.all_objects)
-    hidden = [o for o in scene.objects if o not in ours and not o.hide_render]
-    r = scene.render
-    saved = dict(engine=r.engine, x=r.resolution_x, y=r.resolution_y, pct=r.resolution_percentage,
-                 path=r.filepath, camera=scene.camera, fmt=r.image_settings.file_format)
-    cam_data = bpy.data.cameras.new("OpenPortals Demo Camera")
-    cam = bpy.data.objects.new("OpenPortals Demo Camera", cam_data)
-    sun_data = bpy.data.lights.new("OpenPortals Demo Light", "SUN")
-    sun = bpy.data.objects.new("OpenPortals Demo Light", sun_data)
-    world = scene.world
-    tmp_world = None
-    if world is None:
-        tmp_world = scene.world = bpy.data.worlds.new("OpenPortals Demo World")
-    try:
-        for o in hidden:
-            o.hide_render = True
-        scene.collection.objects.link(cam)
-        scene.collection.objects.link(sun)
-        sun_data.energy = 3.0
-        sun.rotation_euler = (0.5, 0.3, 0.8)
-        cx, cy = (lo[:2] + hi[:2]) / 2
-        cam_data.type = "ORTHO"
-        w, h = size
-        cam_data.ortho_scale = float(max(hi[0] - lo[0], (hi[1] - lo[1]) * w / h)) * 1.05
-        top = hi[2] + g.voxel_size
-        cam.location = (cx, cy, top)
-        cam.rotation_euler = (0.0, 0.0, 0.0)
-        cam_data.clip_start = top - cut_height(extraction)  # cut away the ceiling
-        cam_data.clip_end = float(hi[2] - lo[2]) + 4 * g.voxel_size
-        scene.camera = cam
-        r.engine = engine
-        if engine == "CYCLES":
-            scene.cycles.device = "CPU"
-            scene.cycles.samples = samples
-            scene.cycles.use_denoising = False
-            scene.cycles.use_adaptive_sampling = False
-        r.resolution_x, r.resolution_y, r.resolution_percentage = w, h, 100
-        r.image_settings.file_format = "PNG"
-        r.filepath = os.path.abspath(path)
-        bpy.ops.render.render(write_still=True, scene=scene.name)
-    finally:
-        for o in hidden:
-            o.hide_render = False
-        bpy.data.objects.remove(cam)
-        bpy.data.cameras.remove(cam_data)
-        bpy.data.objects.remove(sun)
-        bpy.data.lights.remove(sun_data)
-        if tmp_world is not None:
-            bpy.data.worlds.remove(tmp_world)
-        r.engine, r.resolution_x, r.resolution_y = saved["engine"], saved["x"], saved["y"]
-        r.resolution_percentage, r.filepath, scene.camera = saved["pct"], saved["path"], saved["camera"]
-        r.image_settings.file_format = saved["fmt"]
-    return path
-
-
-def demo(out_dir, blend=None, resolution=64, engine="CYCLES", samples=16, size=(800, 500), **overrides):
-    """The main job: on ``blend`` (or the built-in Ajar Door sample) extract portals, write
-    the exports and a picture of the overlays into ``out_dir``; returns {name: path}."""
+def demo(out_dir, blend=None, engine="CYCLES", samples=16, size=(800, 500), **overrides):
+    """The main job: on ``blend`` (or the built-in Ajar Door sample) extract portals, write the
+    exports and a picture of the overlays into ``out_dir``; returns {name: path}. Without a size
+    option the resolution keeps the scene's narrowest passage open, when the scene says how
+    wide it is (the sample scenes do)."""
     if blend:
-        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(blend))
+        open_blend(blend)
     else:
-        from . import samples as smp
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        _ensure_registered()
-        smp.ajar_door(bpy.context.scene)
-    os.makedirs(out_dir, exist_ok=True)
+        bpy.ops.wm.read_homefile(use_empty=True)
+        sample_scene.build(bpy.context.scene, core.scenes.sample_scene("ajar_door"))
+    scene = bpy.context.scene
+    if not {"resolution", "voxel_size", "narrowest_opening"} & set(overrides) and "openportals_narrowest_opening" in scene:
+        overrides["narrowest_opening"] = float(scene["openportals_narrowest_opening"])
     t = time.perf_counter()
-    overrides.setdefault("resolution", resolution)
-    ex, paths = extract(out_dir, bpy.context.scene, **overrides)
-    paths["render"] = render_overlays(bpy.context.scene, ex, os.path.join(out_dir, "overlays.png"),
-                                      engine=engine, samples=samples, size=size)
-    print(f"OpenPortals demo: {ex.stats['regions']} regions, {ex.stats['portals']} portals, "
-          f"{time.perf_counter() - t:.1f} s; wrote {out_dir}", flush=True)
+    ex, paths = extract(out_dir, scene, **overrides)
+    paths["render"] = render.render_overlays(scene, ex, os.path.join(out_dir, "overlays.png"),
+                                             engine=engine, samples=samples, size=size)
+    print(f"OpenPortals demo: {ex.stats['regions']} regions, {ex.stats['portals']} portals at "
+          f"{max(ex.stats['shape'])} voxels, {time.perf_counter() - t:.1f} s; wrote {out_dir}", flush=True)
     return paths
 
 
-def _ensure_registered():
-    if not hasattr(bpy.types.Scene, "openportals") or not hasattr(bpy.context.scene, "openportals"):
-        from . import register
-        register()
+def _run(a) -> dict:
+    """Check every argument, then do the work; returns {name: path}."""
+    ov = overrides_of(a)
+    formats = _formats(a.formats)
+    if a.cmd == "demo":
+        try:
+            size = tuple(int(x) for x in a.size.lower().split("x"))
+            assert len(size) == 2 and min(size) > 0 and a.samples > 0
+        except (ValueError, AssertionError) as exc:
+            raise UsageError(f"--size must be WIDTHxHEIGHT and --samples a positive number; got {a.size!r}, "
+                             f"{a.samples}") from exc
+    check_out(a.out)
+    if a.cmd == "extract":
+        if a.blend:
+            open_blend(a.blend)
+        else:
+            check_opened(requested_blend())
+        _, paths = extract(a.out, _scene(a.scene), formats=formats, render_png=a.render, save=a.save,
+                           collection=a.collection, bounds=a.bounds, **ov)
+        return paths
+    return demo(a.out, blend=a.blend, engine=a.engine, samples=a.samples, size=size, formats=formats,
+                save=a.save, collection=a.collection, bounds=a.bounds, **ov)
 
 
 def main(argv=None) -> int:
@@ -224,23 +233,13 @@ def main(argv=None) -> int:
     except SystemExit as e:  # --help (0) or bad arguments (2)
         return int(e.code or 0)
     try:
-        if a.blend and a.cmd == "extract":
-            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(a.blend))
-        _ensure_registered()
-        ov = dict(resolution=a.resolution, voxel_size=a.voxel_size, budget_mb=a.budget_mb, border=a.border,
-                  labeling=a.labeling, collection=a.collection, bounds=a.bounds)
-        formats = tuple(f.strip() for f in a.formats.split(",") if f.strip())
-        if a.cmd == "extract":
-            ex, paths = extract(a.out, _scene(a.scene), formats=formats, render=a.render, save=a.save, **ov)
-        else:
-            w, h = (int(x) for x in a.size.lower().split("x"))
-            ov["resolution"] = a.resolution or 64
-            paths = demo(a.out, blend=a.blend, engine=a.engine, samples=a.samples, size=(w, h),
-                         formats=formats, save=a.save, **ov)
-        for k, pth in paths.items():
+        for k, pth in _run(a).items():
             print(f"OpenPortals: {k}: {pth}")
         return EXIT_OK
-    except run.OpenPortalsError as exc:
+    except UsageError as exc:
+        print(f"openportals: error: {exc}", file=sys.stderr, flush=True)
+        return EXIT_USAGE
+    except ValueError as exc:
         print(f"OpenPortals: error: {exc}", file=sys.stderr, flush=True)
         return EXIT_FAIL
     except Exception as exc:  # noqa: BLE001 - a failure is an exit code, the detail on request

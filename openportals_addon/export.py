@@ -1,4 +1,4 @@
-"""Exports of a run: PLY and JSON (pure Python, :mod:`.exchange`), glTF and USD (Blender's
+"""Exports of a run: PLY and JSON (the core's writers, :mod:`core.io`), glTF and USD (Blender's
 exporters, applied to the portal objects of the OpenPortals collection)."""
 
 import contextlib
@@ -6,7 +6,8 @@ import os
 
 import bpy
 
-from . import exchange, objects
+from .. import core
+from . import objects
 
 FORMATS = ("ply", "json", "gltf", "usd")
 
@@ -70,20 +71,16 @@ def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem
     the run's objects to exist (made by :func:`objects.build`)."""
     bad = set(formats) - set(FORMATS)
     if bad:
-        raise exchange_error(f"Unknown export format(s): {', '.join(sorted(bad))}")
+        raise ValueError(f"Unknown export format(s): {', '.join(sorted(bad))}; choose from {', '.join(FORMATS)}")
     os.makedirs(out_dir, exist_ok=True)
     out = {}
     if "ply" in formats:
-        out["ply"] = exchange.write_ply(os.path.join(out_dir, stem + ".ply"), extraction)
+        out["ply"] = core.io.write_ply(os.path.join(out_dir, stem + ".ply"), extraction)
     if "json" in formats:
-        out["json"] = exchange.write_json(os.path.join(out_dir, stem + ".json"), extraction)
+        out["json"] = core.io.write_json(os.path.join(out_dir, stem + ".json"), extraction)
     if "gltf" in formats and extraction.portals:
         out["gltf"] = export_gltf(scene, os.path.join(out_dir, stem + ".gltf"))
     if "usd" in formats and extraction.portals:
         out["usd"] = export_usd(scene, os.path.join(out_dir, stem + ".usda"))
     return out
 
-
-def exchange_error(msg):
-    from .run import OpenPortalsError
-    return OpenPortalsError(msg)

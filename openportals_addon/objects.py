@@ -1,4 +1,4 @@
-"""Blender data from an :class:`run.Extraction`: portal objects, region overlays, materials, rays.
+"""Blender data from a :class:`core.Extraction`: portal objects, region overlays, materials, rays.
 
 All data of a run is made at once, on the main thread, into a fresh collection; only when
 everything exists is the previous "OpenPortals" collection removed and the new one put in its
@@ -10,7 +10,8 @@ import json
 import bpy
 import numpy as np
 
-from . import exchange, geometry, rays
+from .. import core
+from ..core.io.graph import portal_name
 from .scene import TAG
 
 COLLECTION = "OpenPortals"
@@ -20,6 +21,10 @@ RAYS = "OpenPortals Rays"
 MAT_OVERLAY = "OpenPortals Regions"
 MAT_PORTAL = "OpenPortals Portal"
 MAT_RAYS = "OpenPortals Rays"
+#: Colour of each ray outcome (:data:`core.OUTCOMES`: hit geometry first, entered a neighbour,
+#: left the grid).
+OUTCOME_COLORS = {"hit": (0.8, 0.08, 0.05, 1.0), "neighbour": (0.1, 0.75, 0.15, 1.0),
+                  "escaped": (0.1, 0.35, 0.9, 1.0)}
 
 
 class _Made:
@@ -52,8 +57,8 @@ def _remove_id(idb):
             return
 
 
-def _mesh(name, polys: geometry.Polygons, made):
-    verts, faces = geometry.mesh_arrays(polys)
+def _mesh(name, polys, made):
+    verts, faces = core.io.polygons.mesh_arrays(polys)
     if len(verts):
         verts, inv = np.unique(np.round(verts, 9), axis=0, return_inverse=True)
         faces = inv.reshape(-1)[faces]
@@ -70,7 +75,7 @@ def _mesh(name, polys: geometry.Polygons, made):
     return me
 
 
-def _mesh_ngons(name, ng: geometry.NGons, made):
+def _mesh_ngons(name, ng, made):
     verts = ng.vertices
     idx = np.arange(len(verts))
     if len(verts):
@@ -90,10 +95,10 @@ def _mesh_ngons(name, ng: geometry.NGons, made):
     return me
 
 
-def _ngons_select(ng: geometry.NGons, mask):
+def _ngons_select(ng, mask):
     ends = np.cumsum(ng.sizes)
     keep = np.repeat(mask, ng.sizes)
-    return geometry.NGons(ng.vertices[keep], ng.sizes[mask], ng.axis[mask], ng.normal[mask], ng.group[mask],
+    return core.io.NGons(ng.vertices[keep], ng.sizes[mask], ng.axis[mask], ng.normal[mask], ng.group[mask],
                           ng.area[mask]) if len(ends) else ng
 
 
@@ -156,6 +161,55 @@ def remove_collection(name=COLLECTION):
     bpy.data.collections.remove(coll)
 
 
+def _overlay(extraction, root, made, colors):
+    """The region overlay: each scene-voxel face coloured by the region of the empty voxel it faces."""
+    op = extraction.overlay_polygons
+    me = _mesh(OVERLAY, op, made)
+    _attr(me, "region", "INT", "FACE", op.group)
+    _attr(me, "region_color", "FLOAT_COLOR", "FACE", colors[op.group])
+    # Colour attributes proper (solid-mode "Attribute" colouring) live on points or corners.
+    _attr(me, "region_color_corner", "BYTE_COLOR", "CORNER", np.repeat(colors[op.group], 4, 0))
+    me.color_attributes.active_color_name = "region_color_corner"
+    me.color_attributes.render_color_index = me.color_attributes.active_color_index
+    # Emission keeps the colours readable inside closed rooms lit by nothing.
+    me.materials.append(_attribute_material(MAT_OVERLAY, "region_color", made, emission=0.6))
+    ov = _object(OVERLAY, me, root, made, "overlay")
+    ov["regions"] = len(extraction.regions)
+    return ov
+
+
+def _portal_objects(extraction, pcoll, made, colors):
+    """One object per portal, its faces merged into simple polygons."""
+    ngons = extraction.portal_ngons
+    pmat = _attribute_material(MAT_PORTAL, "portal_color", made, alpha=0.6, emission=0.5)
+    vs2 = extraction.grid.voxel_size ** 2
+    for i, portal in enumerate(extraction.portals):
+        sub = _ngons_select(ngons, ngons.group == i)
+        name = portal_name(portal.regions)
+        pm = _mesh_ngons(name, sub, made)
+        a, b = portal.regions
+        nf = len(sub)
+        _attr(pm, "portal_id", "INT", "FACE", np.full(nf, i))
+        _attr(pm, "region_a", "INT", "FACE", np.full(nf, a))
+        _attr(pm, "region_b", "INT", "FACE", np.full(nf, b))
+        _attr(pm, "area", "FLOAT", "FACE", sub.area)
+        nv = len(pm.vertices)
+        # Point-domain copies with glTF's custom-attribute prefix, so they survive export.
+        _attr(pm, "_portal_id", "INT", "POINT", np.full(nv, i))
+        _attr(pm, "_region_a", "INT", "POINT", np.full(nv, a))
+        _attr(pm, "_region_b", "INT", "POINT", np.full(nv, b))
+        col = (0.5 * (colors[a] + colors[b])).copy()
+        col[3] = 1.0
+        _attr(pm, "portal_color", "FLOAT_COLOR", "FACE", np.repeat(col[None], nf, 0))
+        pm.materials.append(pmat)
+        po = _object(name, pm, pcoll, made, "portal")
+        po["portal_id"] = i
+        po["regions"] = [int(a), int(b)]
+        po["area"] = float(portal.area) * vs2
+        po["face_count"] = int(portal.face_count)
+        po.color = tuple(float(x) for x in col)
+
+
 def build(scene, extraction):
     """Make the run's collection (portals, overlay) and put it in place of the previous one.
 
@@ -169,55 +223,9 @@ def build(scene, extraction):
         pcoll = made.add(bpy.data.collections.new(PORTALS + " (new)"))
         pcoll[TAG] = "collection"
         root.children.link(pcoll)
-
-        # Region overlay: each scene-voxel face coloured by the region of the empty voxel it faces.
-        op = extraction.overlay_ngons if extraction.overlay_ngons is not None else extraction.overlay_polygons
-        colors = geometry.region_colors(len(extraction.regions))
-        me = (_mesh_ngons if extraction.overlay_ngons is not None else _mesh)(OVERLAY, op, made)
-        _attr(me, "region", "INT", "FACE", op.group)
-        _attr(me, "region_color", "FLOAT_COLOR", "FACE", colors[op.group])
-        # Colour attributes proper (solid-mode "Attribute" colouring) live on points or corners.
-        sizes = op.sizes if extraction.overlay_ngons is not None else np.full(len(op), 4)
-        _attr(me, "region_color_corner", "BYTE_COLOR", "CORNER", np.repeat(colors[op.group], sizes, 0))
-        me.color_attributes.active_color_name = "region_color_corner"
-        me.color_attributes.render_color_index = me.color_attributes.active_color_index
-        # Emission keeps the colours readable inside closed rooms lit by nothing.
-        me.materials.append(_attribute_material(MAT_OVERLAY, "region_color", made, emission=0.6))
-        ov = _object(OVERLAY, me, root, made, "overlay")
-        ov["regions"] = len(extraction.regions)
-
-        # Portals: one object per portal, faces merged into rectangles.
-        ngons = extraction.portal_ngons
-        pp = ngons if ngons is not None else extraction.portal_polygons
-        pmat = _attribute_material(MAT_PORTAL, "portal_color", made, alpha=0.6, emission=0.5)
-        vs2 = extraction.grid.voxel_size ** 2
-        for i, portal in enumerate(extraction.portals):
-            sel = pp.group == i
-            sub = _ngons_select(pp, sel) if ngons is not None else pp.select(sel)
-            name = exchange.portal_name(portal.regions)
-            pm = (_mesh_ngons if ngons is not None else _mesh)(name, sub, made)
-            a, b = portal.regions
-            nf = len(sub)
-            _attr(pm, "portal_id", "INT", "FACE", np.full(nf, i))
-            _attr(pm, "region_a", "INT", "FACE", np.full(nf, a))
-            _attr(pm, "region_b", "INT", "FACE", np.full(nf, b))
-            _attr(pm, "area", "FLOAT", "FACE", sub.area)
-            nv = len(pm.vertices)
-            # Point-domain copies with glTF's custom-attribute prefix, so they survive export.
-            _attr(pm, "_portal_id", "INT", "POINT", np.full(nv, i))
-            _attr(pm, "_region_a", "INT", "POINT", np.full(nv, a))
-            _attr(pm, "_region_b", "INT", "POINT", np.full(nv, b))
-            col = (0.5 * (colors[a] + colors[b])).copy()
-            col[3] = 1.0
-            _attr(pm, "portal_color", "FLOAT_COLOR", "FACE", np.repeat(col[None], nf, 0))
-            pm.materials.append(pmat)
-            po = _object(name, pm, pcoll, made, "portal")
-            po["portal_id"] = i
-            po["regions"] = [int(a), int(b)]
-            po["area"] = float(portal.area) * vs2
-            po["face_count"] = int(portal.face_count)
-            po.color = tuple(float(x) for x in col)
-
+        colors = core.io.region_colours_linear(len(extraction.regions))
+        _overlay(extraction, root, made, colors)
+        _portal_objects(extraction, pcoll, made, colors)
         root["stats"] = json.dumps(extraction.stats)
     except BaseException:
         made.remove_all()
@@ -236,7 +244,7 @@ def build(scene, extraction):
 def _outcome_materials(made):
     """One flat material per outcome, for the legacy-curve fallback (no attributes there)."""
     mats = []
-    for k in rays.OUTCOMES:
+    for k in core.OUTCOMES:
         name = f"{MAT_RAYS} {k}"
         mat = bpy.data.materials.get(name)
         if mat is None or not mat.get(TAG):
@@ -245,10 +253,10 @@ def _outcome_materials(made):
             if mat.node_tree is None:
                 mat.use_nodes = True
             bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
-            bsdf.inputs["Base Color"].default_value = rays.OUTCOME_COLORS[k]
-            bsdf.inputs["Emission Color"].default_value = rays.OUTCOME_COLORS[k]
+            bsdf.inputs["Base Color"].default_value = OUTCOME_COLORS[k]
+            bsdf.inputs["Emission Color"].default_value = OUTCOME_COLORS[k]
             bsdf.inputs["Emission Strength"].default_value = 1.0
-            mat.diffuse_color = rays.OUTCOME_COLORS[k]
+            mat.diffuse_color = OUTCOME_COLORS[k]
         mats.append(mat)
     return mats
 
@@ -263,7 +271,7 @@ def _rays_curves(n, pts, outcome, radius, made):
     rad.data.foreach_set("value", np.full(2 * n, radius, np.float32))
     a = cv.attributes.new("outcome", "INT", "CURVE")
     a.data.foreach_set("value", outcome.astype(np.int32))
-    table = np.array([rays.OUTCOME_COLORS[k] for k in rays.OUTCOMES], np.float32)
+    table = np.array([OUTCOME_COLORS[k] for k in core.OUTCOMES], np.float32)
     c = cv.attributes.new("outcome_color", "FLOAT_COLOR", "CURVE")
     c.data.foreach_set("color", table[outcome].ravel())
     cv.materials.append(_attribute_material(MAT_RAYS, "outcome_color", made, emission=1.0))

@@ -1,7 +1,8 @@
-"""Operators: Extract Portals (modal with progress and ESC, or synchronous from scripts),
-Launch Ray Bundle, Export. Thin: gather from Blender, call :mod:`.run`, make data with
-:mod:`.objects`."""
+"""Operators: Extract Portals (modal with progress and Esc, or synchronous from scripts),
+Launch Ray Bundle, Export. Thin: read Blender (:mod:`.session`), call the core, make data
+(:mod:`.objects`)."""
 
+import contextlib
 import json
 import time
 
@@ -9,35 +10,34 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, StringProperty
 
-from . import objects, rays, run, scene as scene_mod
+from .. import core
+from . import objects, session
 
-# The last extraction per scene, for the ray bundle (session memory, never saved).
-_CACHE = {}
+
+class Refused(Exception):
+    """Raised inside :func:`reporting` once the error is reported; the operator cancels."""
+
+
+@contextlib.contextmanager
+def reporting(op, what="OpenPortals"):
+    """Report a failure in the info area instead of a traceback: the user's input (ValueError,
+    worded by the core or the glue) as it is, anything else with its type; then cancel."""
+    try:
+        yield
+    except ValueError as exc:
+        op.report({"ERROR"}, str(exc))
+        raise Refused from exc
+    except Exception as exc:  # never a traceback in the user's face; the console has the detail
+        op.report({"ERROR"}, f"{what} failed: {type(exc).__name__}: {exc}")
+        raise Refused from exc
 
 
 def _progress_printer(stage, frac):
     print(f"OpenPortals: {frac * 100:3.0f}% {stage}", flush=True)
 
 
-def prepare(context, scene=None):
-    """Main-thread part before the computation: settings, triangles, bounds."""
-    scene = scene or context.scene
-    props = scene.openportals
-    settings = props.to_settings()
-    v, t, info = scene_mod.gather(context, scene, settings=props)
-    bounds = scene_mod.bounds_of(props)
-    info["seeds"] = scene_mod.seeds_of(scene, props, scene.view_layers[0] if context is None else context.view_layer)
-    return settings, v, t, bounds, info
-
-
-def _key(settings, v, t, bounds, info):
-    seeds = info.get("seeds")
-    return scene_mod.fingerprint(v, t, (settings, bounds and tuple(map(tuple, bounds)),
-                                        None if seeds is None else seeds.tolist()))
-
-
 def finish(scene, extraction, info, key):
-    """Main-thread part after the computation: all Blender data at once."""
+    """Main-thread part after the computation: all Blender data at once; returns the stats."""
     stats = dict(extraction.stats)
     stats["objects"] = len(info["objects"])
     t = time.perf_counter()
@@ -45,24 +45,25 @@ def finish(scene, extraction, info, key):
     stats["seconds"]["blender_data"] = round(time.perf_counter() - t, 4)
     scene.openportals.stats_json = json.dumps(stats)
     scene.openportals.ray_stats_json = ""
-    _CACHE[scene.name] = (key, extraction)
+    session.remember(scene, key, extraction)
     return stats
 
 
-def extract_scene(context, scene=None, progress=None):
+def extract_scene(context, scene=None, progress=None, **overrides):
     """Run a whole extraction synchronously on ``scene`` and make its objects; returns the
-    :class:`run.Extraction`. Raises :class:`run.OpenPortalsError` on bad input."""
+    :class:`core.Extraction`. Raises ValueError on bad input."""
     scene = scene or context.scene
-    settings, v, t, bounds, info = prepare(context, scene)
-    ex = run.extract(v, t, settings, bounds, progress=progress, seeds=info["seeds"])
-    finish(scene, ex, info, _key(settings, v, t, bounds, info))
+    settings, v, t, info = session.prepare(context, scene, **overrides)
+    ex = core.extract(v, t, settings, progress=progress)
+    finish(scene, ex, info, session.key(settings, v, t))
     return ex
 
 
-def _summary(stats):
+def summary(stats):
     s = stats["shape"]
-    return (f"OpenPortals: {stats['regions']} regions, {stats['portals']} portals on a "
+    text = (f"OpenPortals: {stats['regions']} regions, {stats['portals']} portals on a "
             f"{s[0]}x{s[1]}x{s[2]} grid in {stats['seconds']['total']:.2f} s")
+    return text + (f"; {stats['skipped']}" if stats.get("skipped") else "")
 
 
 class OPENPORTALS_OT_extract(bpy.types.Operator):
@@ -82,14 +83,11 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
     def execute(self, context):
         progress = _progress_printer if bpy.app.background else None
         try:
-            ex = extract_scene(context, progress=progress)
-        except run.OpenPortalsError as exc:
-            self.report({"ERROR"}, str(exc))
+            with reporting(self):
+                ex = extract_scene(context, progress=progress)
+        except Refused:
             return {"CANCELLED"}
-        except Exception as exc:  # never a traceback in the user's face; the console has the detail
-            self.report({"ERROR"}, f"OpenPortals failed: {type(exc).__name__}: {exc}")
-            return {"CANCELLED"}
-        self.report({"INFO"}, _summary(ex.stats))
+        self.report({"WARNING"} if ex.stats["skipped"] else {"INFO"}, summary(ex.stats))
         return {"FINISHED"}
 
     def invoke(self, context, event):
@@ -99,13 +97,12 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
             self.report({"WARNING"}, "OpenPortals: an extraction is already running (Esc cancels it)")
             return {"CANCELLED"}
         try:
-            settings, v, t, bounds, info = prepare(context)
-        except run.OpenPortalsError as exc:
-            self.report({"ERROR"}, str(exc))
+            with reporting(self):
+                settings, v, t, info = session.prepare(context)
+        except Refused:
             return {"CANCELLED"}
-        self._info = info
-        self._key = _key(settings, v, t, bounds, info)
-        self._job = run.Job(v, t, settings, bounds, info["seeds"])
+        self._info, self._key = info, session.key(settings, v, t)
+        self._job = core.Job(v, t, settings)
         wm = context.window_manager
         wm.openportals_stage = "start"
         self._timer = wm.event_timer_add(0.1, window=context.window)
@@ -129,6 +126,16 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
             if area.type == "VIEW_3D":
                 area.tag_redraw()
 
+    def _show_progress(self, context):
+        job, wm = self._job, context.window_manager
+        pct = 100.0 * job.fraction
+        wm.progress_update(int(pct))
+        wm.openportals_progress = pct
+        wm.openportals_stage = job.stage
+        if context.workspace is not None:
+            context.workspace.status_text_set(f"OpenPortals: {job.stage} ({pct:.0f}%), Esc to cancel")
+        self._redraw(context)
+
     def modal(self, context, event):
         job = self._job
         if event.type == "ESC":
@@ -138,51 +145,19 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
             return {"CANCELLED"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
-        wm = context.window_manager
-        pct = 100.0 * job.fraction
-        wm.progress_update(int(pct))
-        wm.openportals_progress = pct
-        wm.openportals_stage = job.stage
-        if context.workspace is not None:
-            context.workspace.status_text_set(f"OpenPortals: {job.stage} ({pct:.0f}%), Esc to cancel")
-        self._redraw(context)
+        self._show_progress(context)
         if not job.done:
             return {"RUNNING_MODAL"}
         self._end(context)
-        if job.error is not None:
-            exc = job.error
-            msg = str(exc) if isinstance(exc, run.OpenPortalsError) else f"OpenPortals failed: {type(exc).__name__}: {exc}"
-            self.report({"ERROR"}, msg)
-            return {"CANCELLED"}
         try:
-            stats = finish(context.scene, job.result, self._info, self._key)
-        except Exception as exc:
-            self.report({"ERROR"}, f"OpenPortals failed making objects: {exc}")
+            with reporting(self):
+                if job.error is not None:
+                    raise job.error
+                stats = finish(context.scene, job.result, self._info, self._key)
+        except Refused:
             return {"CANCELLED"}
-        self.report({"INFO"}, _summary(stats))
+        self.report({"WARNING"} if stats["skipped"] else {"INFO"}, summary(stats))
         return {"FINISHED"}
-
-
-def _bvh_tracer(v, t):
-    """Blender's own BVH tree: the fallback where no embreex wheel exists."""
-    from mathutils import Vector
-    from mathutils.bvhtree import BVHTree
-
-    class _T:
-        name = "mathutils BVHTree"
-
-        def __init__(self):
-            self.tree = BVHTree.FromPolygons([tuple(p) for p in v], [tuple(f) for f in t])
-
-        def first_hit(self, origins, directions):
-            out = np.full(len(origins), np.inf)
-            for i, (o, d) in enumerate(zip(origins, directions)):
-                hit = self.tree.ray_cast(Vector(o), Vector(d))
-                if hit[0] is not None:
-                    out[i] = hit[3]
-            return out
-
-    return _T()
 
 
 def ray_origin(context, props):
@@ -192,39 +167,35 @@ def ray_origin(context, props):
     else:
         ob = context.active_object
         if ob is None:
-            raise run.OpenPortalsError("Origin is Active Object but no object is active")
+            raise ValueError("Origin is Active Object but no object is active")
         m = ob.matrix_world
     m = np.array(m, np.float64)
     return m[:3, 3].copy(), m[:3, 2] / max(np.linalg.norm(m[:3, 2]), 1e-12)
 
 
-def get_extraction(context, scene):
-    """The scene's current extraction: the cached one if the geometry and settings did not
-    change, else a fresh one computed without touching the scene."""
-    settings, v, t, bounds, info = prepare(context, scene)
-    key = _key(settings, v, t, bounds, info)
-    cached = _CACHE.get(scene.name)
-    if cached is not None and cached[0] == key:
-        return cached[1], v, t
-    ex = run.extract(v, t, settings, bounds, seeds=info["seeds"])
-    _CACHE[scene.name] = (key, ex)
-    return ex, v, t
-
-
 def launch_ray_bundle(context, scene=None):
-    """Trace the ray bundle of the scene's settings and make the rays object; returns stats."""
+    """Sample and trace the ray bundle of the scene's settings with the core's exact sampler and
+    tracer, and make the rays object; returns the outcome counts."""
     scene = scene or context.scene
     props = scene.openportals
-    ex, v, t = get_extraction(context, scene)
+    ex, v, t = session.current(context, scene)
     origin, normal = ray_origin(context, props)
-    o, d = rays.sample(ex, origin, int(props.ray_count), props.ray_strategy.lower(), int(props.ray_seed), normal)
-    v2, t2 = run.clean_triangles(v, t)
-    tracer = rays.make_tracer(v2, t2, fallback=_bvh_tracer)
-    hit = tracer.first_hit(o, d)
-    outcome, neigh, length = rays.classify(ex, o, d, hit)
-    stats = rays.bundle_stats(outcome, neigh, rays.region_at(ex, origin), props.ray_strategy.lower(), tracer.name)
+    strategy = props.ray_strategy.lower()
+    try:
+        ex.analysis.region_at(origin)
+    except ValueError as exc:
+        raise ValueError(f"The ray origin is not in the empty space of the grid ({exc}): move the 3D cursor "
+                         "or the origin object into an empty region") from exc
+    kw = {"normal": normal, "hemisphere": "uniform"} if strategy == "hemisphere" else {}
+    rays = core.sample_rays(ex.analysis, origin, int(props.ray_count),
+                            strategy="portal" if strategy == "portal" else "local", seed=int(props.ray_seed), **kw)
+    rs = session.ray_scene(v, t)
+    out = core.trace_outcomes(ex.analysis, rs, rays)
+    stats = out.summary(strategy, rs.backend)
+    if rays.visible is not None and len(rays) and not rays.visible.any():
+        stats["shadow"] = True  # no ray can pass the portals it is aimed at
     radius = props.ray_radius or ex.grid.voxel_size * 0.08
-    objects.build_rays(scene, o, d, length, outcome, radius)
+    objects.build_rays(scene, rays.origins, rays.directions, out.distance, out.outcome, radius)
     props.ray_stats_json = json.dumps(stats)
     return stats
 
@@ -238,15 +209,16 @@ class OPENPORTALS_OT_ray_bundle(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            s = launch_ray_bundle(context)
-        except run.OpenPortalsError as exc:
-            self.report({"ERROR"}, str(exc))
+            with reporting(self, "OpenPortals ray bundle"):
+                s = launch_ray_bundle(context)
+        except Refused:
             return {"CANCELLED"}
-        except Exception as exc:
-            self.report({"ERROR"}, f"OpenPortals ray bundle failed: {type(exc).__name__}: {exc}")
-            return {"CANCELLED"}
-        self.report({"INFO"}, f"OpenPortals: {s['rays']} rays, {100 * s['fraction_left']:.0f}% leave region "
-                              f"{s['origin_region']}, {s['hit_first']} hit geometry first")
+        text = (f"OpenPortals: {s['rays']} rays, {100 * s['fraction_left']:.0f}% leave region "
+                f"{s['origin_region']}, {s['hit_first']} hit geometry first")
+        if s.get("shadow"):
+            self.report({"WARNING"}, text + "; the origin is in a shadow: no ray can pass its region's portals")
+        else:
+            self.report({"INFO"}, text)
         return {"FINISHED"}
 
 
@@ -267,14 +239,11 @@ class OPENPORTALS_OT_export(bpy.types.Operator):
     def execute(self, context):
         from . import export
         try:
-            ex, _, _ = get_extraction(context, context.scene)
-            paths = export.export_all(context.scene, ex, bpy.path.abspath(self.directory),
-                                      formats=("ply", "json", "gltf") + (("usd",) if self.usd else ()))
-        except run.OpenPortalsError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
-        except Exception as exc:
-            self.report({"ERROR"}, f"OpenPortals export failed: {type(exc).__name__}: {exc}")
+            with reporting(self, "OpenPortals export"):
+                ex, _, _ = session.current(context, context.scene)
+                paths = export.export_all(context.scene, ex, bpy.path.abspath(self.directory),
+                                          formats=("ply", "json", "gltf") + (("usd",) if self.usd else ()))
+        except Refused:
             return {"CANCELLED"}
         self.report({"INFO"}, "OpenPortals: wrote " + ", ".join(paths.values()))
         return {"FINISHED"}
@@ -286,9 +255,10 @@ classes = (OPENPORTALS_OT_extract, OPENPORTALS_OT_ray_bundle, OPENPORTALS_OT_exp
 def register():
     for c in classes:
         bpy.utils.register_class(c)
+    session.register()
 
 
 def unregister():
+    session.unregister()
     for c in reversed(classes):
         bpy.utils.unregister_class(c)
-    _CACHE.clear()

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import rays
+from .. import core
 
 
 class _Base:
@@ -21,7 +21,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
         col.use_property_split = True
         col.use_property_decorate = False
         col.prop(p, "size_mode")
-        col.prop(p, "resolution" if p.size_mode == "RESOLUTION" else "voxel_size")
+        col.prop(p, {"RESOLUTION": "resolution", "VOXEL_SIZE": "voxel_size", "OPENING": "narrowest_opening"}[p.size_mode])
         col.prop(p, "memory_budget_mb")
         col.prop(p, "border")
         col.prop(p, "labeling")
@@ -53,6 +53,8 @@ class OPENPORTALS_PT_stats(_Base, bpy.types.Panel):
         col.label(text=f"{s['regions']} regions, {s['portals']} portals ({s['portal_polygons']} polygons)")
         col.label(text=f"Memory: peak ~{s['memory_mb']:.0f} MB, kept {s.get('result_mb', 0):.0f} MB")
         col.label(text=f"{s['triangles']} triangles of {s.get('objects', 0)} objects")
+        if s.get("skipped"):
+            col.label(text=s["skipped"].capitalize(), icon="ERROR")
         col.label(text=f"Total {s['seconds']['total']:.2f} s")
         col.prop(p, "show_stages")
         if p.show_stages:
@@ -74,7 +76,7 @@ class OPENPORTALS_PT_diagnostics(_Base, bpy.types.Panel):
         col.prop(p, "ray_seed")
         col.prop(p, "ray_radius")
         self.layout.operator("openportals.ray_bundle", icon="LIGHT_SUN")
-        backend = "Embree" if rays.embree_available() else "Blender BVHTree (no embreex wheel here)"
+        backend = "Embree" if core.voxels.embree_available() else "Blender BVHTree (no embreex wheel here)"
         self.layout.label(text=f"Rays: {backend}")
         s = p.ray_stats
         if s:
@@ -83,6 +85,8 @@ class OPENPORTALS_PT_diagnostics(_Base, bpy.types.Panel):
             box.label(text=f"Leave the region: {100 * s['fraction_left']:.1f}%")
             box.label(text=f"Hit geometry first: {s['hit_first']}")
             box.label(text=f"Left the grid: {s['escaped_grid']}")
+            if s.get("shadow"):
+                box.label(text="The origin is in a shadow: no ray can pass its portals", icon="ERROR")
             for lab, n in s["neighbours"].items():
                 box.label(text=f"  reach region {lab}: {n}")
 

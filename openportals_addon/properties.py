@@ -1,4 +1,5 @@
-"""The scene's OpenPortals settings (one PropertyGroup that flows down the whole run)."""
+"""The scene's OpenPortals settings: one PropertyGroup, turned into the core's one
+:class:`core.Settings` (checked there, once) by :meth:`OpenPortalsSettings.to_settings`."""
 
 import json
 
@@ -6,7 +7,7 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
-from . import run
+from .. import core
 
 
 def _is_mesh_like(_self, obj):
@@ -17,9 +18,15 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
     size_mode: EnumProperty(
         name="Grid Size", default="RESOLUTION",
         items=[("RESOLUTION", "Resolution", "Number of voxels along the longest side of the bounds"),
-               ("VOXEL_SIZE", "Voxel Size", "Side of one voxel in scene units")])
-    resolution: IntProperty(name="Resolution", default=64, min=2, soft_max=512, max=4096,
+               ("VOXEL_SIZE", "Voxel Size", "Side of one voxel in scene units"),
+               ("OPENING", "Narrowest Opening",
+                "The resolution that keeps an opening this wide open (three voxels across it), "
+                "within the memory budget")])
+    resolution: IntProperty(name="Resolution", default=core.Settings.resolution, min=2, soft_max=512, max=4096,
                             description="Voxels along the longest side of the bounds")
+    narrowest_opening: FloatProperty(name="Narrowest Opening", default=0.3, min=1e-4, subtype="DISTANCE",
+                                     unit="LENGTH",
+                                     description="Width of the narrowest door, gap or window that must stay open")
     voxel_size: FloatProperty(name="Voxel Size", default=0.1, min=1e-6, soft_min=0.001,
                               subtype="DISTANCE", unit="LENGTH", description="Side of one voxel")
     memory_budget_mb: FloatProperty(name="Memory Budget (MB)", default=2048.0, min=1.0,
@@ -67,13 +74,17 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
     ray_stats_json: StringProperty(name="Ray Statistics", default="")
     show_stages: BoolProperty(name="Time per Stage", default=False)
 
-    def to_settings(self) -> run.Settings:
-        """The plain :class:`run.Settings` for the core (what the command line also builds)."""
-        return run.Settings(
-            resolution=int(self.resolution),
-            voxel_size=float(self.voxel_size) if self.size_mode == "VOXEL_SIZE" else 0.0,
-            memory_budget_mb=float(self.memory_budget_mb),
-            border=self.border.lower(), labeling=self.labeling.lower(), fill=bool(self.fill))
+    def to_settings(self, bounds=None, seeds=None, **overrides) -> core.Settings:
+        """The core's :class:`core.Settings` for these properties (the command line passes its
+        arguments as ``overrides``, the core checks the result once). ``bounds`` and ``seeds``
+        are what the scene gives (the bounds object's box, the camera and lights)."""
+        kw = dict(resolution=int(self.resolution), padding=1,
+                  voxel_size=float(self.voxel_size) if self.size_mode == "VOXEL_SIZE" else None,
+                  narrowest_opening=float(self.narrowest_opening) if self.size_mode == "OPENING" else None,
+                  max_bytes=int(self.memory_budget_mb * 2**20), border=self.border.lower(),
+                  labeling=self.labeling.lower(), fill=bool(self.fill), bounds=bounds, seeds=seeds)
+        kw.update(overrides)
+        return core.Settings(**kw)
 
     @property
     def stats(self):

@@ -1,11 +1,11 @@
-"""Gather the scene's triangles through the evaluated depsgraph (modifiers applied, instances
-expanded, world transforms, hidden objects skipped)."""
+"""What the add-on reads from Blender: the scene's triangles through the evaluated depsgraph
+(modifiers applied, instances expanded, world transforms, hidden objects skipped), the bounds
+object, the seeds of the reachable space, and Blender's BVH tree as a ray engine."""
 
 import hashlib
 
+import bpy  # noqa: F401  (the glue reads Blender data only; mathutils below comes with it)
 import numpy as np
-
-from .run import OpenPortalsError
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 TAG = "openportals"  # custom property on every object the add-on makes: never gathered
@@ -38,7 +38,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
     """Triangles of the objects that count, in world coordinates.
 
     Returns ``(vertices (n, 3) float64, triangles (m, 3) int64, info dict)``; raises
-    :class:`OpenPortalsError` with a message for the info area when there is nothing to use.
+    ValueError with a message for the info area when there is nothing to use.
     """
     scene = scene or context.scene
     view_layer = view_layer or (context.view_layer if context and context.scene == scene else scene.view_layers[0])
@@ -46,7 +46,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
     chosen = None
     if settings.source == "COLLECTION":
         if settings.collection is None:
-            raise OpenPortalsError("Objects is set to Collection but no collection is chosen")
+            raise ValueError("Objects is set to Collection but no collection is chosen")
         chosen = set(settings.collection.all_objects)
     candidates = [o for o in (chosen if chosen is not None else scene.objects)
                   if o.type in GEOMETRY_TYPES and TAG not in o]
@@ -54,7 +54,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
                   if o.instance_type != "NONE" and TAG not in o]
     if not candidates and not instancers:
         where = f"collection '{settings.collection.name}'" if chosen is not None else f"scene '{scene.name}'"
-        raise OpenPortalsError(f"No mesh to analyse: the {where} has no mesh object")
+        raise ValueError(f"No mesh to analyse: the {where} has no mesh object")
 
     dg = _depsgraph(context, scene, view_layer)
     vs, ts, names = [], [], set()
@@ -87,7 +87,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
         names.add(owner.name)
     if not vs:
         n = len(candidates)
-        raise OpenPortalsError(
+        raise ValueError(
             f"Nothing visible to analyse: the {n} mesh object{'s' if n != 1 else ''} "
             f"{'are' if n != 1 else 'is'} hidden, excluded from view layer '{view_layer.name}', or have no faces")
     v = np.concatenate(vs)
@@ -107,14 +107,15 @@ def bounds_of(settings):
         s = ob.empty_display_size
         c = np.array([[x, y, z] for x in (-s, s) for y in (-s, s) for z in (-s, s)], np.float64)
     w = c @ m[:3, :3].T + m[:3, 3]
-    return w.min(0), w.max(0)
+    return tuple(map(tuple, np.stack([w.min(0), w.max(0)]).tolist()))
 
 
-def fingerprint(vertices, triangles, settings_tuple):
+def fingerprint(vertices, triangles, settings):
+    """What an extraction depends on, as one string: the triangles and the settings."""
     h = hashlib.sha1()
     h.update(np.ascontiguousarray(vertices, np.float64).tobytes())
     h.update(np.ascontiguousarray(triangles, np.int64).tobytes())
-    h.update(repr(settings_tuple).encode())
+    h.update(repr(settings).encode())
     return h.hexdigest()
 
 
@@ -123,12 +124,37 @@ def seeds_of(scene, settings, view_layer=None):
     if settings.reachable == "ALL":
         return None
     if settings.reachable == "CURSOR":
-        return np.array([tuple(scene.cursor.location)], np.float64)
+        return (tuple(scene.cursor.location),)
     pts = [tuple(o.matrix_world.translation) for o in scene.objects
            if o.type == "LIGHT" and o.visible_get(view_layer=view_layer)]
     if scene.camera is not None:
         pts.append(tuple(scene.camera.matrix_world.translation))
     if not pts:
-        raise OpenPortalsError("Empty Space is 'Reachable from Camera/Lights' but the scene has no camera "
-                               "and no visible light")
-    return np.array(pts, np.float64)
+        raise ValueError("Empty Space is 'Reachable from Camera/Lights' but the scene has no camera "
+                         "and no visible light")
+    return tuple(pts)
+
+
+class BVHEngine:
+    """Blender's own BVH tree behind :class:`core.RayScene` (``backend=BVHEngine``): the ray
+    engine where no embreex wheel exists (linux-arm64)."""
+
+    name = "mathutils BVHTree"
+
+    def __init__(self, corners):
+        from mathutils.bvhtree import BVHTree
+
+        verts = corners.reshape(-1, 3)
+        self.tree = BVHTree.FromPolygons([tuple(p) for p in verts],
+                                         [(3 * i, 3 * i + 1, 3 * i + 2) for i in range(len(corners))])
+
+    def first_hit(self, origins, directions, tmax):
+        from mathutils import Vector
+
+        dist = np.full(len(origins), np.inf)
+        tri = np.full(len(origins), -1, np.int64)
+        for i, (o, d, far) in enumerate(zip(origins, directions, tmax)):
+            hit = self.tree.ray_cast(Vector(o), Vector(d), float(min(far, 1e30)))
+            if hit[0] is not None:
+                dist[i], tri[i] = hit[3], hit[2]
+        return dist, tri

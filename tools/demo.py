@@ -1,14 +1,18 @@
 """The README's main job (``make demo``): the real add-on, headless, on a bundled sample.
 
-    python -m tools.demo --out out/demo [--blend sample_blends/ajar_door.blend] [--resolution 64]
+    python -m tools.demo --out out/demo [--blend sample_blends/ajar_door.blend] [--resolution N]
 
 Opens the sample .blend (default: sample_blends/ajar_door.blend if present, else the add-on's
-built-in Ajar Door), runs Extract Portals, writes portals.ply / .json / .gltf, stats.json and
-overlays.png (Cycles CPU, 16 samples, no denoising) into --out. Exit code 0 on success.
+built-in Ajar Door), runs Extract Portals at the resolution that keeps the scene's narrowest
+passage open (unless a size option is given), writes portals.ply / .json / .gltf + .bin,
+stats.json and overlays.png (Cycles CPU, 16 samples, no denoising) into --out. Exit code 0 on
+success.
 """
 
 import os
 import sys
+
+from tools import openportals
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -19,8 +23,7 @@ def main(argv=None):
         default = os.path.join(ROOT, "sample_blends", "ajar_door.blend")
         if os.path.exists(default):
             argv += ["--blend", default]
-    from openportals_addon import cli
-    return cli.main(["demo"] + argv)
+    return openportals.main(["demo"] + argv)
 
 
 if __name__ == "__main__":

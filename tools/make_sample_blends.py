@@ -7,71 +7,43 @@ The committed files are written by the second form, Blender 4.3 (the test tier's
 Blender 5.x opens 4.3 files, but 4.3 cannot open files saved by bpy 5.0 (it falls back to
 its startup scene), so files saved by the PyPI bpy would only work in Blender 5.
 
-Geometry comes from the bpy-free :mod:`core.samples`, so the core tests and these files share
-one source; a test rebuilds the files and compares them with the committed ones.
+Geometry comes from the bpy-free :mod:`core.scenes.samples` and the objects are made by the
+add-on's :mod:`openportals_addon.sample_scene`, so the core tests, the add-on's built-in sample
+and these files share one source; a test rebuilds the files and compares them with the committed
+ones.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import importlib.util
 import os
 import sys
 
-import numpy as np
-
-import importlib.util
-
 _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# Load core/samples.py by path: it needs only NumPy, while importing the core package would
-# need connected-components-3d, which a stock Blender does not have.
-_spec = importlib.util.spec_from_file_location("openportals_samples", os.path.join(_ROOT, "core", "samples.py"))
-samples = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = samples  # dataclasses look their module up by name
-_spec.loader.exec_module(samples)
 
 
-def _look_at_euler(eye, target):
-    """Euler XYZ rotation that points a Blender camera (looking down its -Z) from eye at target."""
-    d = np.asarray(target, float) - np.asarray(eye, float)
-    yaw = math.atan2(d[1], d[0]) - math.pi / 2
-    pitch = math.atan2(d[2], math.hypot(d[0], d[1]))
-    return (math.pi / 2 + pitch, 0.0, yaw)
+def _load(name, path):
+    """Load one file of the project by path: the core's samples need only NumPy and the add-on's
+    sample builder only bpy, while importing the packages would need connected-components-3d,
+    which a stock Blender does not have."""
+    spec = importlib.util.spec_from_file_location(name, os.path.join(_ROOT, *path.split("/")))
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up by name
+    spec.loader.exec_module(module)
+    return module
+
+
+samples = _load("openportals_samples", "core/scenes/samples.py")
 
 
 def build_blend(scene: samples.SampleScene, path: str) -> str:
     """Reset Blender to an empty file, build ``scene`` in it and save it compressed to ``path``."""
     import bpy
 
+    builder = _load("openportals_sample_scene", "openportals_addon/sample_scene.py")
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    collection = bpy.context.scene.collection
-    for part in scene.parts:
-        mesh = bpy.data.meshes.new(part.name)
-        mesh.from_pydata(part.vertices.tolist(), [], part.triangles.tolist())
-        mesh.validate()
-        mesh.update()
-        obj = bpy.data.objects.new(part.name, mesh)
-        collection.objects.link(obj)
-
-    cam_data = bpy.data.cameras.new("Camera")
-    cam_data.lens = 24
-    cam = bpy.data.objects.new("Camera", cam_data)
-    cam.location = tuple(scene.camera)
-    cam.rotation_euler = _look_at_euler(scene.camera, scene.camera_target)
-    collection.objects.link(cam)
-    bpy.context.scene.camera = cam
-
-    light_data = bpy.data.lights.new("Light", type="POINT")
-    light_data.energy = 500.0
-    light_data.shadow_soft_size = 0.1
-    light = bpy.data.objects.new("Light", light_data)
-    light.location = tuple(scene.light)
-    collection.objects.link(light)
-
-    # Keep the parameters with the file so a reader can rebuild it.
-    bpy.context.scene["openportals_sample"] = scene.name
-    bpy.context.scene["openportals_params"] = repr(scene.params)
-
+    builder.build(bpy.context.scene, scene)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     if os.path.exists(path):
         os.remove(path)  # no .blend1 backup beside the committed file

@@ -192,8 +192,8 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     rng = np.random.default_rng(seed)
     o = np.asarray(origin, np.float64).reshape(-1)
     probe = o
-    if normal is not None:  # a surface point: find its region just off the surface
-        probe = o + _frame(normal)[2] * 0.5 * result.voxel_size
+    if normal is not None and result.labels[result.grid.voxel_of(o)] == 0:
+        probe = o + _frame(normal)[2] * 0.5 * result.voxel_size  # a surface point: just off the surface
     region = result.region_at(probe)
     if strategy == "local":
         if portal is not None or target is not None or visibility:

@@ -61,6 +61,8 @@ class SampleScene:
         say whether a ray "reaches" a room however finely the labeling splits it.
     bounds : (lo, hi) of all geometry.
     params : the keyword arguments the scene was built from (rebuilds it exactly).
+    narrowest_passage : float, world width of the narrowest passage that must stay open
+        (what :func:`core.suggest_resolution` takes to choose a resolution).
     """
 
     name: str
@@ -72,6 +74,7 @@ class SampleScene:
     passages: dict = field(repr=False)
     params: dict
     areas: dict = field(default_factory=dict, repr=False)
+    narrowest_passage: float = 0.0
 
     @property
     def vertices(self) -> np.ndarray:
@@ -223,7 +226,7 @@ def ajar_door(*, room_width=7.2, main_depth=6.8, back_depth=4.4, height=2.8, wal
         areas={"main_room": (_arr(t, t, t), _arr(room_width - t, y_div, height - t)),
                "back_room": (_arr(t, y_div + t, t), _arr(room_width - t, sy - t, height - t)),
                "under_table": (_arr(tx, ty, t), _arr(tx + 1.8, ty + 1.0, t + 0.52))},
-        params=params)
+        params=params, narrowest_passage=door_width * math.sin(angle))
 
 
 def corridor(*, hall_length=12.0, hall_depth=7.6, hall_height=4.6, corridor_width=1.8,
@@ -267,7 +270,7 @@ def corridor(*, hall_length=12.0, hall_depth=7.6, hall_height=4.6, corridor_widt
         passages=passages,
         areas={"hall": (_arr(t, t, t), _arr(sx - t, y_div, sz - t)),
                "corridor": (_arr(t, y_cor, t), _arr(sx - t, sy - t, t + corridor_height))},
-        params=params)
+        params=params, narrowest_passage=exit_width)
 
 
 def church(*, length=20.0, nave_width=5.6, aisle_width=2.8, nave_height=8.0, aisle_height=4.0,
@@ -332,7 +335,7 @@ def church(*, length=20.0, nave_width=5.6, aisle_width=2.8, nave_height=8.0, ais
                "south_aisle": (_arr(t, t, t), _arr(x_chapel - t, ys0, za)),
                "north_aisle": (_arr(t, yn1, t), _arr(sx - t, sy - t, za)),
                "chapel": (_arr(x_chapel, t, t), _arr(sx - t, ys0, za))},
-        params=params)
+        params=params, narrowest_passage=min(arch_width, column_spacing - column))
 
 
 _BUILDERS = {"ajar_door": ajar_door, "corridor": corridor, "church": church}

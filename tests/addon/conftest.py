@@ -14,8 +14,12 @@ os.environ["BLENDER_USER_RESOURCES"] = _USER
 os.environ.pop("BLENDER_USER_CONFIG", None)
 os.environ.pop("BLENDER_USER_SCRIPTS", None)
 
-SHARED_SCENES = next((p for p in (os.path.join(ROOT, "..", "shared", "scenes"), "/work/shared/scenes")
-                      if os.path.isdir(p)), None)
+sys.path.insert(0, ROOT) if ROOT not in sys.path else None
+from tests.core.scenes import scenes_dir  # noqa: E402  (../shared/scenes beside the checkout, or None)
+
+SHARED_SCENES = None if scenes_dir() is None else str(scenes_dir())
+#: Why the tests on the shared scenes skip where they do.
+NO_SHARED_SCENES = "no ../shared/scenes beside the checkout (the third-party scenes are not part of the repository)"
 
 
 @pytest.fixture(scope="session")
@@ -36,7 +40,7 @@ def addon(built_zips):
     assert res == {"FINISHED"}
     import importlib
     mod = importlib.import_module("bl_ext.user_default.openportals")
-    for sub in ("samples", "cli", "exchange", "run"):
+    for sub in ("sample_scene", "cli", "session", "render"):
         importlib.import_module(f"{mod.__name__}.openportals_addon.{sub}")
     assert hasattr(bpy.ops.openportals, "extract")
     return mod
@@ -51,11 +55,16 @@ def bpy_empty(addon):
     return bpy
 
 
+AJAR = None
+
+
 @pytest.fixture
 def ajar(bpy_empty, addon):
-    """The built-in Ajar Door sample at a low resolution."""
-    addon.openportals_addon.samples.ajar_door(bpy_empty.context.scene)
-    bpy_empty.context.scene.openportals.resolution = 40
+    """The built-in Ajar Door sample (core.scenes.samples.ajar_door) at a low resolution."""
+    global AJAR
+    AJAR = addon.core.scenes.sample_scene("ajar_door")
+    addon.openportals_addon.sample_scene.build(bpy_empty.context.scene, AJAR)
+    bpy_empty.context.scene.openportals.resolution = 48
     return bpy_empty
 
 

@@ -9,7 +9,8 @@ import re
 import numpy as np
 import pytest
 
-from conftest import SHARED_SCENES, snapshot
+import conftest
+from conftest import NO_SHARED_SCENES, SHARED_SCENES, snapshot
 
 
 def _coll(bpy):
@@ -18,7 +19,7 @@ def _coll(bpy):
 
 def test_extract_defaults_make_portals_and_overlay(ajar):
     bpy = ajar
-    n_objects = len(bpy.context.scene.objects)
+    n_objects = sum(o.type == "MESH" for o in bpy.context.scene.objects)
     assert bpy.ops.openportals.extract() == {"FINISHED"}
     root = _coll(bpy)
     assert root is not None and root.name in bpy.context.scene.collection.children
@@ -101,7 +102,7 @@ def test_over_budget_keeps_previous_run(ajar):
 
 def test_no_empty_space(bpy_empty, addon):
     bpy = bpy_empty
-    smp = addon.openportals_addon.samples
+    smp = addon.openportals_addon.sample_scene
     for i in range(21):  # planes 0.05 apart: every voxel of a 0.25 grid is touched
         me = bpy.data.meshes.new(f"plane{i}")
         z = i * 0.05
@@ -119,13 +120,26 @@ def test_degenerate_meshes(bpy_empty):
     me = bpy.data.meshes.new("flat")
     me.from_pydata([(0, 0, 0), (1, 1, 1), (2, 2, 2)], [], [(0, 1, 2)])
     bpy.context.scene.collection.objects.link(bpy.data.objects.new("flat", me))
-    _fails(bpy, "degenerate")
+    _fails(bpy, "zero area")
+
+
+def test_a_nan_vertex_is_skipped_counted_and_reported(ajar):
+    """One triangle policy: the add-on skips what the core skips, and says so."""
+    bpy = ajar
+    me = bpy.data.meshes.new("broken")
+    me.from_pydata([(1, 1, 1), (1.5, 1, 1), (1, 1.5, 1), (1, 1, 1.5)], [], [(0, 1, 2), (0, 1, 3), (1, 2, 3)])
+    me.vertices[3].co = (float("nan"), 1.0, 1.0)
+    bpy.context.scene.collection.objects.link(bpy.data.objects.new("broken", me))
+    assert bpy.ops.openportals.extract() == {"FINISHED"}
+    st = bpy.context.scene.openportals.stats
+    assert st["non_finite_triangles"] == 2 and st["skipped_triangles"] >= 2
+    assert "NaN" in st["skipped"]
 
 
 def test_depsgraph_modifiers_instances_hidden(ajar, addon):
     bpy = ajar
     scene = bpy.context.scene
-    smp = addon.openportals_addon.samples
+    smp = addon.openportals_addon.sample_scene
     bpy.ops.openportals.extract()
     base = scene.openportals.stats["triangles"]
     # a hidden object does not count
@@ -169,7 +183,7 @@ def test_opening_labeling_and_voxel_size(ajar):
 def test_ray_bundle(ajar):
     bpy = ajar
     scene = bpy.context.scene
-    scene.cursor.location = (2.0, 2.0, 0.4)  # under the table
+    scene.cursor.location = tuple(conftest.AJAR.points["under_table"])
     p = scene.openportals
     p.ray_count = 200
     assert bpy.ops.openportals.ray_bundle() == {"FINISHED"}  # works without an extraction first
@@ -219,7 +233,7 @@ def _gltf_attributes(path):
 def test_cli_and_exports_round_trip(ajar, addon, tmp_path):
     bpy = ajar
     cli = addon.openportals_addon.cli
-    exchange = addon.openportals_addon.exchange
+    exchange = addon.core.io
     assert cli.main(["--help"]) == 0
     assert cli.main(["extract"]) == 2  # --out is required
     out = tmp_path / "out"
@@ -258,7 +272,7 @@ def test_render_overlays_shows_region_colours(ajar, addon, tmp_path, engine):
     cli = addon.openportals_addon.cli
     ex, _ = cli.extract(str(tmp_path), formats=("json",), resolution=24)
     before = snapshot(bpy)
-    png = cli.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), engine=engine, samples=2,
+    png = addon.openportals_addon.render.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), engine=engine, samples=2,
                               size=(64, 40))
     assert snapshot(bpy) == before and bpy.context.scene.render.engine != "OpenPortals"
     img = bpy.data.images.load(png)
@@ -270,7 +284,7 @@ def test_render_overlays_shows_region_colours(ajar, addon, tmp_path, engine):
     assert (sat > 0.15).mean() > 0.3 and len(hues) >= 3
 
 
-@pytest.mark.skipif(SHARED_SCENES is None, reason="no shared scenes")
+@pytest.mark.skipif(SHARED_SCENES is None, reason=NO_SHARED_SCENES)
 @pytest.mark.parametrize("name,res", [("cornell_box", 32), ("sponza_crytek_lowpoly", 48)])
 def test_shared_scenes(bpy_empty, name, res):
     bpy = bpy_empty
@@ -290,21 +304,47 @@ def test_invoke_in_background_runs_synchronously(ajar):
 
 
 def test_bvhtree_fallback_matches_embree(ajar, addon):
-    """Where no embreex wheel exists, Blender's BVHTree traces the same first hits."""
+    """Where no embreex wheel exists, Blender's BVHTree traces the same first hits, behind the
+    core's one RayScene interface."""
     import importlib
-    ops = importlib.import_module(addon.__name__ + ".openportals_addon.operators")
-    rays = importlib.import_module(addon.__name__ + ".openportals_addon.rays")
     scene_mod = importlib.import_module(addon.__name__ + ".openportals_addon.scene")
+    session = importlib.import_module(addon.__name__ + ".openportals_addon.session")
     bpy = ajar
     v, t, _ = scene_mod.gather(bpy.context, bpy.context.scene)
     rng = np.random.default_rng(1)
-    o = np.repeat([[2.0, 2.0, 1.2]], 300, 0)
+    o = np.repeat([conftest.AJAR.points["main_room"]], 300, 0)
     d = rng.normal(size=(300, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
-    bvh = ops._bvh_tracer(v, t).first_hit(o, d)
-    ref = rays.make_tracer(v, t).first_hit(o, d)
-    assert rays.make_tracer(v, t).name == "core embree"
-    assert np.allclose(bvh, ref, atol=1e-4)
+    bvh = addon.core.RayScene(v, t, backend=scene_mod.BVHEngine).first_hit(o, d)
+    ref = session.ray_scene(v, t)
+    assert ref.backend == "embree"
+    ref = ref.first_hit(o, d)
+    assert np.allclose(bvh.distance, ref.distance, atol=1e-4)
+    assert np.array_equal(bvh.triangle, ref.triangle) or np.allclose(bvh.point, ref.point, atol=1e-4)
+
+
+def test_ray_bundle_counts_are_the_cores_on_the_same_rays(ajar, addon):
+    """The bundle uses the core's exact sampler and tracer: same rays, same outcome counts."""
+    import importlib
+    bpy = ajar
+    scene = bpy.context.scene
+    session = importlib.import_module(addon.__name__ + ".openportals_addon.session")
+    scene_mod = importlib.import_module(addon.__name__ + ".openportals_addon.scene")
+    scene.cursor.location = tuple(conftest.AJAR.points["back_room"])
+    p = scene.openportals
+    p.ray_count, p.ray_strategy, p.ray_seed = 150, "PORTAL", 3
+    assert bpy.ops.openportals.ray_bundle() == {"FINISHED"}
+    got = p.ray_stats
+    ex, v, t = session.current(bpy.context, scene)
+    core = addon.core
+    rays = core.sample_rays(ex.analysis, conftest.AJAR.points["back_room"], 150, strategy="portal", seed=3)
+    out = core.trace_outcomes(ex.analysis, core.RayScene(v, t), rays)
+    want = out.summary("portal", got["backend"])
+    assert got == want
+    curves = bpy.data.objects["OpenPortals Rays"].data
+    oc = np.empty(150, np.int32)
+    curves.attributes["outcome"].data.foreach_get("value", oc)
+    assert np.array_equal(oc, out.outcome)
 
 
 def test_cli_handler_is_the_registered_command(addon):
@@ -334,13 +374,17 @@ def test_reachable_from_cursor(ajar):
     p.border = "SOLID"
     bpy.ops.openportals.extract()
     everything = p.stats
-    bpy.context.scene.cursor.location = (7.5, 2.0, 1.0)  # the back room: the main room is reached via the door
+    bpy.context.scene.cursor.location = tuple(conftest.AJAR.points["back_room"])  # the main room is reached via the door
     p.reachable = "CURSOR"
     bpy.ops.openportals.extract()
     reach = p.stats
     assert reach["scene_voxels"] > everything["scene_voxels"]  # space the cursor cannot reach (outside the walls) became scene
     assert reach["regions"] <= everything["regions"]
     p.reachable = "CAMERA_LIGHTS"
+    bpy.ops.openportals.extract()
+    assert p.stats["reachable_from"] == 2  # the sample's camera and light
+    for ob in [o for o in bpy.context.scene.objects if o.type in {"CAMERA", "LIGHT"}]:
+        bpy.data.objects.remove(ob)
     _fails(bpy, "no camera")
 
 

@@ -26,7 +26,9 @@ def test_one_valid_zip_per_platform(built_zips):
             assert any(w.startswith("connected_components_3d") and f"-{py}-" in w for w in wheels)
             if plat != "linux-arm64":  # embreex has no Linux arm64 wheel: the add-on falls back
                 assert any(w.startswith("embreex") and f"-{py}-" in w for w in wheels)
-        assert "__init__.py" in names and "core/pipeline.py" in names
+        assert "__init__.py" in names and "core/analysis/pipeline.py" in names
+        # what only tests and benchmarks use stays out of the shipped zip
+        assert "core/scenes/synthetic.py" not in names and "core/scenes/obj.py" not in names
         assert "openportals_addon/operators.py" in names
         assert not any(n.startswith(("tests/", "tools/", "bench/", ".", "docs/")) for n in names)
 

@@ -5,6 +5,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
@@ -26,11 +28,36 @@ def test_demo_writes_exports_and_picture(tmp_path):
     assert "OpenPortals:  30% analyze" in r.stdout  # background progress is printed
 
 
+SAMPLE = os.path.join(ROOT, "sample_blends", "ajar_door.blend")
+
+
 def test_failure_exit_codes(tmp_path):
-    r = _run("openportals_addon", "extract", "--blend", str(tmp_path / "missing.blend"), "--out", str(tmp_path),
+    r = _run("tools.openportals", "extract", "--blend", str(tmp_path / "missing.blend"), "--out", str(tmp_path),
              tmp_path=tmp_path)
-    assert r.returncode == 1 and "OpenPortals: failed" in r.stderr and "Traceback" not in r.stderr
-    r = _run("openportals_addon", "extract", "--resolution", "many", "--out", str(tmp_path), tmp_path=tmp_path)
+    assert r.returncode == 1 and "could not open" in r.stderr and "missing.blend" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = _run("tools.openportals", "extract", "--resolution", "many", "--out", str(tmp_path), tmp_path=tmp_path)
     assert r.returncode == 2
-    r = _run("openportals_addon", "--help", tmp_path=tmp_path)
+    r = _run("tools.openportals", "--help", tmp_path=tmp_path)
     assert r.returncode == 0 and "extract" in r.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--resolution", "0"], "1 to 32767"), (["--resolution", "-5"], "1 to 32767"),
+    (["--voxel-size", "0"], "> 0"), (["--budget-mb", "0"], "> 0"), (["--narrowest-opening", "-1"], "> 0"),
+    (["--formats", "ply,obj"], "unknown format"),
+])
+def test_out_of_range_arguments_are_refused_before_any_work(tmp_path, args, message):
+    out = tmp_path / "out"
+    r = _run("tools.openportals", "extract", "--blend", SAMPLE, "--out", str(out), *args, tmp_path=tmp_path)
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert message in r.stderr and "Traceback" not in r.stderr
+    assert "% analyze" not in r.stdout and not out.exists()
+
+
+def test_unwritable_out_is_refused_before_any_work(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    r = _run("tools.openportals", "extract", "--blend", SAMPLE, "--out", str(blocker / "out"), tmp_path=tmp_path)
+    assert r.returncode == 2 and "cannot write to the output folder" in r.stderr
+    assert "% analyze" not in r.stdout

@@ -160,11 +160,11 @@ def test_a_missing_ceiling_patch_is_reported_as_a_leak():
 
 def _shared_scene(name):
     from core.scenes.obj import read_obj
-    from scenes import scene_path
+    from scenes import scene_path, skip_reason
 
     path = scene_path(name)
     if path is None:
-        pytest.skip(f"shared scene {name!r} not found in ../shared/scenes or /work/shared/scenes")
+        pytest.skip(skip_reason(name))
     v, t, _ = read_obj(path)
     return v, t
 

@@ -12,7 +12,7 @@ import core
 from core import budget
 from core.voxels.raytrace import RayScene, embree_available
 from core import VoxelGrid, keep_reachable, voxelize
-from tests.core.scenes import read_obj, scene_path, scenes_dir
+from tests.core.scenes import read_obj, scene_path, skip_reason
 
 # --- closed and thin test meshes; each comes with "surely inside" for points in its frame ---
 
@@ -268,8 +268,7 @@ def test_compared_with_trimesh_voxelized():
 def load(name):
     path = scene_path(name)
     if path is None:
-        pytest.skip(f"shared scene {name!r} not found in ../shared/scenes or /work/shared/scenes "
-                    f"(looked in {scenes_dir()})")
+        pytest.skip(skip_reason(name))
     return read_obj(path)
 
 

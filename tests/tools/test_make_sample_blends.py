@@ -7,7 +7,7 @@ import pytest
 
 bpy = pytest.importorskip("bpy")
 
-from core import samples  # noqa: E402
+from core.scenes import samples  # noqa: E402
 from tools.make_sample_blends import build_blend  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

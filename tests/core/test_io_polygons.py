@@ -1,9 +1,12 @@
-"""Polygons from analysis results (no bpy): merging, portal and overlay rectangles."""
+"""core.io: polygons from analysis results: merging, portal and overlay rectangles, n-gons, colours."""
 
 import numpy as np
 import pytest
 
-from openportals_addon import geometry, run
+import core
+from core.io import ngons as ngons_mod
+from core.io import picture
+from core.io import polygons as geometry
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -36,13 +39,14 @@ def _two_rooms():
 
 
 def test_portal_and_overlay_areas():
-    import core
     s = _two_rooms()
-    res = core.analyze(s, border="solid")
-    pp = geometry.portal_polygons(res.portals, np.zeros(3), 0.5)
+    res = core.analyze(core.VoxelGrid(s, np.array([1.0, 2, 3]), 0.5), border="solid")
+    pp = geometry.portal_polygons(res)
     for i, p in enumerate(res.portals):
         assert pp.area[pp.group == i].sum() == pytest.approx(p.area * 0.25)
-    op = geometry.overlay_polygons(s, res.labels, np.array([1.0, 2, 3]), 0.5)
+    corner = pp.corners.min(axis=(0, 1))
+    assert np.all(corner >= [1.0, 2.0, 3.0])  # in the grid's world frame
+    op = geometry.overlay_polygons(res)
     # every S-E face once: count them directly
     n = 0
     for a in range(3):
@@ -63,19 +67,12 @@ def test_portal_and_overlay_areas():
     assert np.all(np.sign(n_geo[np.arange(len(c)), op.axis]) == op.normal)
 
 
-def test_region_colors_distinct():
-    c = geometry.region_colors(50)
+def test_region_colors_distinct_and_linear():
+    c = picture.region_colours_linear(50)
     assert c.shape == (51, 4)
     assert len(np.unique(np.round(c[1:], 3), axis=0)) == 50
-
-
-def test_settings_are_checked():
-    with pytest.raises(run.OpenPortalsError):
-        run.Settings(border="outside")
-    with pytest.raises(run.OpenPortalsError):
-        run.Settings(resolution=1)
-    with pytest.raises(run.OpenPortalsError, match="memory budget"):
-        run.check_budget((1000, 1000, 1000), run.Settings(memory_budget_mb=10))
+    srgb = picture.region_colours(50)[1:].astype(float) / 255
+    assert np.all(c[1:, :3] <= srgb + 1e-6)  # linear light is darker than its sRGB code
 
 
 def _inside(poly, pts):
@@ -93,7 +90,7 @@ def test_ngons_cover_every_square_once(seed):
     m = rng.random((2, 10, 8)) < (0.5 + 0.1 * seed)
     key, u, v = np.nonzero(m)
     n = len(key)
-    ng = geometry.ngons_from_squares(key, u, v, np.full(n, 2), key, np.ones(n, np.int64), key, np.zeros(3), 1.0)
+    ng = ngons_mod.ngons_from_squares(key, u, v, np.full(n, 2), key, np.ones(n, np.int64), key, np.zeros(3), 1.0)
     assert ng.area.sum() == pytest.approx(n)
     cover = np.zeros(m.shape, int)
     starts = np.r_[0, np.cumsum(ng.sizes)]
@@ -113,5 +110,5 @@ def test_l_shape_is_one_polygon():
     u = np.array([0, 1, 2, 0, 0])
     v = np.array([0, 0, 0, 1, 2])
     z = np.zeros(5, np.int64)
-    ng = geometry.ngons_from_squares(z, u, v, np.full(5, 2), z, -np.ones(5, np.int64), z, np.zeros(3), 0.5)
+    ng = ngons_mod.ngons_from_squares(z, u, v, np.full(5, 2), z, -np.ones(5, np.int64), z, np.zeros(3), 0.5)
     assert len(ng) == 1 and ng.sizes.tolist() == [6] and ng.area[0] == pytest.approx(5 * 0.25)

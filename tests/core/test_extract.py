@@ -1,9 +1,10 @@
-"""PLY and JSON exports round trip (no bpy)."""
+"""core.extract and core.Settings, the one pipeline call; the PLY and JSON exports round trip."""
 
 import numpy as np
 import pytest
 
-from openportals_addon import exchange, run
+import core
+from core import io as exchange
 
 
 def box(lo, hi):
@@ -22,7 +23,7 @@ def extraction():
         vs.append(v)
         ts.append(f + o)
         o += len(v)
-    return run.extract(np.concatenate(vs), np.concatenate(ts), run.Settings(resolution=40, border="solid"))
+    return core.extract(np.concatenate(vs), np.concatenate(ts), core.Settings(resolution=40, border="solid"))
 
 
 def test_ply_round_trip(extraction, tmp_path):
@@ -64,30 +65,58 @@ def test_json_round_trip(extraction, tmp_path):
 
 def test_bad_input_is_reported():
     v, t = box((0, 0, 0), (1, 1, 1))
-    with pytest.raises(run.OpenPortalsError, match="degenerate"):
-        run.extract(np.zeros((3, 3)), np.array([[0, 1, 2]]))
-    with pytest.raises(run.OpenPortalsError, match="no faces"):
-        run.extract(v, np.zeros((0, 3), int))
-    with pytest.raises(run.OpenPortalsError, match="budget"):
-        run.extract(v, t, run.Settings(resolution=400, memory_budget_mb=16))
+    with pytest.raises(ValueError, match="zero area"):
+        core.extract(np.zeros((3, 3)), np.array([[0, 1, 2]]))
+    with pytest.raises(ValueError, match="no triangles"):
+        core.extract(v, np.zeros((0, 3), int))
+    with pytest.raises(ValueError, match="memory budget"):
+        core.extract(v, t, core.Settings(resolution=400, max_bytes=16 * 2**20))
+
+
+@pytest.mark.parametrize("kw, message", [
+    ({"border": "outside"}, "border"), ({"labeling": "paper"}, "labeling"), ({"resolution": 0}, "1 to 32767"),
+    ({"resolution": 2.5}, "resolution"), ({"voxel_size": 0.0}, "positive length"),
+    ({"voxel_size": float("nan")}, "positive length"), ({"narrowest_opening": -1.0}, "narrowest opening"),
+    ({"max_bytes": 0}, "memory budget"), ({"padding": -1}, "padding"),
+    ({"bounds": ((0, 0, 0), (1, 1, 0))}, "flat"), ({"seeds": ((0, 0),)}, "seeds"),
+])
+def test_settings_are_checked_where_they_are_made(kw, message):
+    with pytest.raises(ValueError, match=message):
+        core.Settings(**kw)
+
+
+def test_skipped_triangles_are_counted_not_dropped_silently():
+    v, t = box((0, 0, 0), (1, 1, 1))
+    v = np.vstack([v, [[np.nan, 0, 0]]])
+    t = np.vstack([t, [[0, 1, 8], [1, 2, 8], [0, 0, 1]]])
+    ex = core.extract(v, t, core.Settings(resolution=8))
+    assert ex.stats["skipped_triangles"] == 3 and ex.stats["non_finite_triangles"] == 2
+    assert "2 with NaN" in ex.stats["skipped"] and "1 of zero area" in ex.stats["skipped"]
+
+
+def test_narrowest_opening_picks_the_resolution_that_keeps_it_open():
+    v, t = box((0, 0, 0), (10, 4, 2))
+    ex = core.extract(v, t, core.Settings(narrowest_opening=0.5))
+    assert max(ex.grid.shape) == core.suggest_resolution([10, 4, 2], 0.5, voxels_across=3) + 2
+    assert ex.grid.voxel_size <= 0.5 / 3 + 1e-12
 
 
 def test_progress_and_cancel():
     v, t = box((0, 0, 0), (1, 1, 1))
     seen = []
-    run.extract(v, t, run.Settings(resolution=8), progress=lambda s, f: seen.append(s))
+    core.extract(v, t, core.Settings(resolution=8), progress=lambda s, f: seen.append(s))
     assert seen == ["voxelize", "analyze", "polygons"]
-    with pytest.raises(run.Cancelled):
-        run.extract(v, t, run.Settings(resolution=8), cancelled=lambda: True)
+    with pytest.raises(core.Cancelled):
+        core.extract(v, t, core.Settings(resolution=8), cancelled=lambda: True)
 
 
 def test_job_runs_in_a_thread_and_cancels():
     v, t = box((0, 0, 0), (1, 1, 1))
-    job = run.Job(v, t, run.Settings(resolution=16))
+    job = core.Job(v, t, core.Settings(resolution=16))
     assert job.wait(60) and job.error is None
     assert job.result.stats["shape"] == [18, 18, 18] and job.stage == "polygons"
-    job = run.Job(v, t, run.Settings(resolution=16))
+    job = core.Job(v, t, core.Settings(resolution=16))
     job.cancel()
     assert job.wait(60) and job.result is None and job.error is None
-    job = run.Job(v, t, run.Settings(resolution=3000, memory_budget_mb=10))
-    assert job.wait(60) and isinstance(job.error, run.OpenPortalsError)
+    job = core.Job(v, t, core.Settings(resolution=3000, max_bytes=10 * 2**20))
+    assert job.wait(60) and isinstance(job.error, ValueError)

@@ -1,0 +1,70 @@
+"""The session's memory: the last extraction of each scene, for the ray bundle, the export and
+the light portals, so they reuse it while the geometry and the settings are unchanged.
+
+Never saved with the file, and forgotten when another file is loaded: after reopening a .blend
+the next use extracts afresh.
+"""
+
+import bpy
+
+from .. import core
+from . import scene as scene_mod
+
+_CACHE = {}
+
+
+def prepare(context, scene=None, **overrides):
+    """Main-thread part before a computation: ``(settings, vertices, triangles, info)``.
+
+    ``overrides`` are keyword arguments of :class:`core.Settings` (the command line's); the
+    settings are checked once, here, where they are made."""
+    scene = scene or context.scene
+    props = scene.openportals
+    view_layer = scene.view_layers[0] if context is None or context.scene != scene else context.view_layer
+    v, t, info = scene_mod.gather(context, scene, settings=props)
+    settings = props.to_settings(bounds=scene_mod.bounds_of(props),
+                                 seeds=scene_mod.seeds_of(scene, props, view_layer), **overrides)
+    return settings, v, t, info
+
+
+def key(settings, v, t) -> str:
+    return scene_mod.fingerprint(v, t, settings)
+
+
+def remember(scene, key_, extraction):
+    _CACHE[scene.name] = (key_, extraction)
+
+
+def current(context, scene=None, **overrides):
+    """The scene's extraction: the remembered one if the geometry and settings did not change,
+    else a fresh one computed without touching the scene. Returns ``(extraction, v, t)``."""
+    scene = scene or context.scene
+    settings, v, t, _ = prepare(context, scene, **overrides)
+    k = key(settings, v, t)
+    cached = _CACHE.get(scene.name)
+    if cached is not None and cached[0] == k:
+        return cached[1], v, t
+    ex = core.extract(v, t, settings)
+    remember(scene, k, ex)
+    return ex, v, t
+
+
+def forget(*_args):
+    """Drop every remembered extraction (also when another file is loaded)."""
+    _CACHE.clear()
+
+
+def ray_scene(vertices, triangles):
+    """The scene's triangles ready for rays: Embree where embreex imports, else Blender's BVH."""
+    backend = "embree" if core.voxels.embree_available() else scene_mod.BVHEngine
+    return core.RayScene(vertices, triangles, backend=backend)
+
+
+def register():
+    bpy.app.handlers.load_pre.append(forget)
+
+
+def unregister():
+    if forget in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(forget)
+    forget()
