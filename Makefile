@@ -21,8 +21,9 @@ $(VENV2)/.installed: requirements-np2.txt
 demo: $(VENV)/.installed
 	$(PY) -m tools.demo --out out/demo
 
-## test: every test, on NumPy 1.26 (with bpy) and the core's tests again on NumPy 2
+## test: lint, every test on NumPy 1.26 (with bpy), and the core's tests again on NumPy 2
 test: $(VENV)/.installed $(VENV2)/.installed
+	$(PY) -m ruff check .
 	$(PY) -m pytest -q tests
 	$(PY2) -m pytest -q tests/core
 

@@ -198,10 +198,7 @@ def run(name, resolutions):
     return rows
 
 
-COLUMNS = ("scene resolution shape voxel_size t_voxelize t_distance t_opening t_labels t_portals "
-           "t_total t_sample t_trace peak_mb regions portals reassigned_voxels detached_parts leak "
-           "door_drift_m door_area_change stability portal_exit portal_reach local_exit local_reach "
-           "note").split()
+COLUMNS = ["scene", "resolution", "shape", "voxel_size", "t_voxelize", "t_distance", "t_opening", "t_labels", "t_portals", "t_total", "t_sample", "t_trace", "peak_mb", "regions", "portals", "reassigned_voxels", "detached_parts", "leak", "door_drift_m", "door_area_change", "stability", "portal_exit", "portal_reach", "local_exit", "local_reach", "note"]
 
 
 def _parse(row):

@@ -20,13 +20,36 @@ pipeline call that the add-on, the command line, the demo and the tests share;
 """
 
 from . import budget, scenes
-from .analysis import (AnalysisResult, ForestLabeling, OpeningForest, Portal, Region, analyze,
-                       chessboard_distance, extract_portals, forest_labeling, forest_roots, opening_forest,
-                       opening_labeling, region_graph, region_roots)
+from .analysis import (
+                       AnalysisResult,
+                       ForestLabeling,
+                       OpeningForest,
+                       Portal,
+                       Region,
+                       analyze,
+                       chessboard_distance,
+                       extract_portals,
+                       forest_labeling,
+                       forest_roots,
+                       opening_forest,
+                       opening_labeling,
+                       region_graph,
+                       region_roots,
+)
 from .budget import estimate_bytes, suggest_resolution
 from .extract import Cancelled, Extraction, Job, extract
-from .rays import (OUTCOMES, PassageClosedWarning, RayOutcomes, Rays, ShadowWarning, check_passage,
-                   reaches_box, route, sample_rays, trace_outcomes)
+from .rays import (
+                       OUTCOMES,
+                       PassageClosedWarning,
+                       RayOutcomes,
+                       Rays,
+                       ShadowWarning,
+                       check_passage,
+                       reaches_box,
+                       route,
+                       sample_rays,
+                       trace_outcomes,
+)
 from .settings import Settings
 from .voxels import Mesh, RayHits, RayScene, VoxelGrid, clean_mesh, keep_reachable, leak_report, voxelize
 

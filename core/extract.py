@@ -93,9 +93,10 @@ def _grid(mesh: Mesh, settings: Settings) -> VoxelGrid:
     return grid
 
 
-def extract_stages(vertices, triangles, settings: Settings = Settings()):
+def extract_stages(vertices, triangles, settings: Settings | None = None):
     """The extraction as a generator: yields ``(stage, fraction_done)`` before each stage and
     returns the :class:`Extraction` (``StopIteration.value``). Stop iterating to cancel."""
+    settings = Settings() if settings is None else settings
     t0 = time.perf_counter()
     seconds = {}
     yield "voxelize", 0.0
@@ -151,14 +152,14 @@ def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
     }
 
 
-def extract(vertices, triangles, settings: Settings = Settings(), progress=None, cancelled=None) -> Extraction:
+def extract(vertices, triangles, settings: Settings | None = None, progress=None, cancelled=None) -> Extraction:
     """Voxelize world triangles, analyse the grid, and make the portal and overlay polygons.
 
     Parameters
     ----------
     vertices : (n, 3) world positions; triangles : (m, 3) vertex indices (the triangle policy
         of :func:`core.voxels.mesh.clean_mesh` applies: what is skipped is counted in ``stats``).
-    settings : :class:`Settings`, checked where it was made.
+    settings : :class:`Settings`, checked where it was made (default ``Settings()``).
     progress : optional callable ``(stage, fraction)``.
     cancelled : optional callable returning True to stop (checked between stages; raises
         :class:`Cancelled`).
@@ -188,7 +189,7 @@ class Job:
     """:func:`extract` in a worker thread, for a modal operator: poll it from a timer, cancel it
     between stages. The thread touches nothing but its inputs."""
 
-    def __init__(self, vertices, triangles, settings: Settings = Settings()):
+    def __init__(self, vertices, triangles, settings: Settings | None = None):
         self.stage, self.fraction = "start", 0.0
         self.result, self.error = None, None
         self._cancel = False

@@ -60,7 +60,8 @@ class Settings:
         if self.narrowest_opening is not None:
             w = _number(self.narrowest_opening)
             if not (math.isfinite(w) and w > 0):
-                raise ValueError(f"the narrowest opening must be a positive width (> 0); got {self.narrowest_opening!r}")
+                raise ValueError("the narrowest opening must be a positive width (> 0); "
+                                 f"got {self.narrowest_opening!r}")
             object.__setattr__(self, "narrowest_opening", w)
         check_border(self.border)
         check_labeling(self.labeling)

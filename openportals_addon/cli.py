@@ -78,7 +78,8 @@ def overrides_of(a) -> dict:
     try:
         core.Settings(**ov)
     except ValueError as exc:
-        raise UsageError(str(exc).replace("voxel_size", "--voxel-size").replace("resolution must", "--resolution must")) from exc
+        text = str(exc).replace("voxel_size", "--voxel-size").replace("resolution must", "--resolution must")
+        raise UsageError(text) from exc
     return ov
 
 
@@ -190,7 +191,8 @@ def demo(out_dir, blend=None, engine="CYCLES", samples=16, size=(800, 500), **ov
         bpy.ops.wm.read_homefile(use_empty=True)
         sample_scene.build(bpy.context.scene, core.scenes.sample_scene("ajar_door"))
     scene = bpy.context.scene
-    if not {"resolution", "voxel_size", "narrowest_opening"} & set(overrides) and "openportals_narrowest_opening" in scene:
+    sized = {"resolution", "voxel_size", "narrowest_opening"} & set(overrides)
+    if not sized and "openportals_narrowest_opening" in scene:
         overrides["narrowest_opening"] = float(scene["openportals_narrowest_opening"])
     t = time.perf_counter()
     ex, paths = extract(out_dir, scene, **overrides)

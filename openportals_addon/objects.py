@@ -5,6 +5,7 @@ everything exists is the previous "OpenPortals" collection removed and the new o
 place, so a failure leaves the scene as it was and a rerun never duplicates.
 """
 
+import contextlib
 import json
 
 import bpy
@@ -40,10 +41,8 @@ class _Made:
 
     def remove_all(self):
         for idb in reversed(self.ids):
-            try:
+            with contextlib.suppress(ReferenceError):  # already gone with its owner
                 _remove_id(idb)
-            except ReferenceError:
-                pass
         self.ids.clear()
 
 

@@ -4,6 +4,8 @@ import bpy
 
 from .. import core
 
+SIZE_PROPERTY = {"RESOLUTION": "resolution", "VOXEL_SIZE": "voxel_size", "OPENING": "narrowest_opening"}
+
 
 class _Base:
     bl_space_type = "VIEW_3D"
@@ -21,7 +23,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
         col.use_property_split = True
         col.use_property_decorate = False
         col.prop(p, "size_mode")
-        col.prop(p, {"RESOLUTION": "resolution", "VOXEL_SIZE": "voxel_size", "OPENING": "narrowest_opening"}[p.size_mode])
+        col.prop(p, SIZE_PROPERTY[p.size_mode])
         col.prop(p, "memory_budget_mb")
         col.prop(p, "border")
         col.prop(p, "labeling")
@@ -32,7 +34,8 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
             col.prop(p, "collection")
         col.prop(p, "bounds_object")
         if wm.openportals_stage:
-            self.layout.prop(wm, "openportals_progress", text=f"{wm.openportals_stage.title()} (Esc cancels)", slider=True)
+            self.layout.prop(wm, "openportals_progress", text=f"{wm.openportals_stage.title()} (Esc cancels)",
+                             slider=True)
         self.layout.operator("openportals.extract", icon="VIEW_PERSPECTIVE")
         self.layout.operator("openportals.export", icon="EXPORT")
 

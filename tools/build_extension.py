@@ -105,7 +105,9 @@ def _excluded(rel, patterns):
 
 def package_files(root=ROOT, manifest=None):
     """Relative paths of the files that go into the zip (manifest excluded)."""
-    manifest = manifest or tomllib.load(open(os.path.join(root, "blender_manifest.toml"), "rb"))
+    if manifest is None:
+        with open(os.path.join(root, "blender_manifest.toml"), "rb") as fh:
+            manifest = tomllib.load(fh)
     pats = manifest.get("build", {}).get("paths_exclude_pattern", [])
     out = []
     for d, dirs, files in os.walk(root):
@@ -142,7 +144,8 @@ def platform_manifest(text, platform, wheels):
 def build(out="dist", platforms=DEFAULT_PLATFORMS, cache=None, offline=False, root=ROOT, log=print):
     """Build one zip per platform into ``out``; returns {platform: zip path}."""
     cache = cache or os.path.join(root, ".cache", "wheels")
-    text = open(os.path.join(root, "blender_manifest.toml"), encoding="utf-8").read()
+    with open(os.path.join(root, "blender_manifest.toml"), encoding="utf-8") as fh:
+        text = fh.read()
     man = tomllib.loads(text)
     files = package_files(root, man)
     os.makedirs(out, exist_ok=True)

@@ -35,10 +35,6 @@ class Polygons:
     def __len__(self):
         return int(self.axis.shape[0])
 
-    def select(self, mask) -> "Polygons":
-        return Polygons(self.corners[mask], self.axis[mask], self.normal[mask],
-                        self.group[mask], self.area[mask])
-
 
 def merge_unit_squares(key, u, v):
     """Merge unit squares of a grid plane into rectangles (greedy, run-length then stack).

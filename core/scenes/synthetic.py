@@ -76,9 +76,12 @@ def two_rooms(n: int, *, seed: int = 0, height: int | None = None) -> np.ndarray
     t = max(1, n // 64)
     g = np.zeros((n, n, h), bool)
     # outer shell
-    _box(g, (0, 0, 0), (t, n, h)); _box(g, (n - t, 0, 0), (n, n, h))
-    _box(g, (0, 0, 0), (n, t, h)); _box(g, (0, n - t, 0), (n, n, h))
-    _box(g, (0, 0, 0), (n, n, t)); _box(g, (0, 0, h - t), (n, n, h))
+    _box(g, (0, 0, 0), (t, n, h))
+    _box(g, (n - t, 0, 0), (n, n, h))
+    _box(g, (0, 0, 0), (n, t, h))
+    _box(g, (0, n - t, 0), (n, n, h))
+    _box(g, (0, 0, 0), (n, n, t))
+    _box(g, (0, 0, h - t), (n, n, h))
     # dividing wall with a door
     wx = j(0.55, 0.01)
     _box(g, (wx, 0, 0), (wx + t, n, h))

@@ -44,7 +44,8 @@ def keep_reachable(solid, seeds) -> np.ndarray:
     if seeds.ndim == 1:
         seeds = seeds[None]
     if seeds.ndim != 2 or seeds.shape[1] != 3 or seeds.shape[0] == 0 or seeds.dtype.kind not in "iu":
-        raise ValueError(f"seeds must be a non-empty (k, 3) array of integer voxel indices; got {seeds.shape}, {seeds.dtype}")
+        raise ValueError("seeds must be a non-empty (k, 3) array of integer voxel indices; "
+                         f"got {seeds.shape}, {seeds.dtype}")
     outside = ~((seeds >= 0) & (seeds < np.asarray(solid.shape))).all(axis=1)
     if outside.any():
         raise ValueError(

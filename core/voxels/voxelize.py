@@ -20,7 +20,8 @@ import math
 
 import numpy as np
 
-from .. import budget
+from ..budget import check as check_budget
+from ..budget import grid_shape
 from .grid import VoxelGrid
 from .mesh import clean_mesh, corner_columns
 
@@ -92,7 +93,7 @@ def voxelize_checked(mesh, origin, size, shape, asked="", extent=None, padding=0
                      fill=False) -> VoxelGrid:
     """:func:`voxelize` after its arguments are checked: ``mesh`` from :func:`clean_mesh`, the
     grid from :func:`grid_geometry`. The budget is checked here, before anything is allocated."""
-    budget.check(shape, max_bytes, extent, padding, asked)
+    check_budget(shape, max_bytes, extent, padding, asked)
     corners = corner_columns(mesh.vertices, mesh.triangles)  # [coordinate, corner, triangle]
     lo = np.array([corners[c].min() for c in range(3)])
     hi = np.array([corners[c].max() for c in range(3)])
@@ -180,7 +181,7 @@ def grid_geometry(mesh, resolution, voxel_size, bounds, padding):
     if size < scale * 1e-12:
         raise ValueError(f"voxel_size {size:g} is below the precision of coordinates as large as {scale:g}; "
                          "use a larger voxel_size or move the scene to the origin")
-    shape = budget.grid_shape(extent, size, padding)
+    shape = grid_shape(extent, size, padding)
     origin = np.asarray(lo, dtype=np.float64) - padding * size
     asked = f"resolution {resolution}" if voxel_size is None else f"voxel_size {voxel_size:g}"
     return origin, size, shape, asked, extent, padding

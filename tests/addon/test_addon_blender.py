@@ -6,10 +6,9 @@ import json
 import os
 import re
 
+import conftest
 import numpy as np
 import pytest
-
-import conftest
 from conftest import NO_SHARED_SCENES, SHARED_SCENES, snapshot
 
 
@@ -329,7 +328,6 @@ def test_ray_bundle_counts_are_the_cores_on_the_same_rays(ajar, addon):
     bpy = ajar
     scene = bpy.context.scene
     session = importlib.import_module(addon.__name__ + ".openportals_addon.session")
-    scene_mod = importlib.import_module(addon.__name__ + ".openportals_addon.scene")
     scene.cursor.location = tuple(conftest.AJAR.points["back_room"])
     p = scene.openportals
     p.ray_count, p.ray_strategy, p.ray_seed = 150, "PORTAL", 3

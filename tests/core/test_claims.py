@@ -6,7 +6,6 @@ the seed; docs/sampling.md has the measured tables.
 """
 
 import numpy as np
-import pytest
 
 from bench import claims
 from core.rays import routes

@@ -1,9 +1,9 @@
+import grids
 import numpy as np
+import oracles
 import pytest
 
 import core
-import grids
-import oracles
 
 
 def _analyze(solid, border):

@@ -20,11 +20,11 @@ from __future__ import annotations
 
 import cc3d
 import numpy as np
+import oracles
 import pytest
+from paper_scan import dilate_line, paper_opening_forest
 
 import core
-import oracles
-from paper_scan import dilate_line, paper_opening_forest
 
 # The tree of the root at (0, 3, 2) (flat 17, D = 2) is {(0, 2, 1), (0, 3, 2), (0, 3, 3)}:
 # (0, 2, 1) touches (0, 3, 2) only diagonally. Its ball (rows 2-4, columns 1-3) reached it

@@ -1,10 +1,9 @@
 import doctest
+import importlib
+import pkgutil
 
 import numpy as np
 import pytest
-
-import importlib
-import pkgutil
 
 import core
 
@@ -33,7 +32,7 @@ def test_result_contract():
     for name in ("opening_labels", "region_roots", "labels"):
         assert getattr(res, name).dtype == np.int32
     assert isinstance(res.portals, tuple)
-    with pytest.raises(Exception):
+    with pytest.raises(AttributeError):
         res.labels = None  # frozen
 
 

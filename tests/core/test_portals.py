@@ -1,9 +1,9 @@
+import grids
 import numpy as np
+import oracles
 import pytest
 
 import core
-import grids
-import oracles
 
 
 @pytest.mark.parametrize("border", ["empty", "solid"])

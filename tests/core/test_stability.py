@@ -159,8 +159,9 @@ def test_a_missing_ceiling_patch_is_reported_as_a_leak():
 
 
 def _shared_scene(name):
-    from core.scenes.obj import read_obj
     from scenes import scene_path, skip_reason
+
+    from core.scenes.obj import read_obj
 
     path = scene_path(name)
     if path is None:

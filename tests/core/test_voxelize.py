@@ -9,9 +9,8 @@ import pytest
 import trimesh
 
 import core
-from core import budget
+from core import VoxelGrid, budget, keep_reachable, voxelize
 from core.voxels.raytrace import RayScene, embree_available
-from core import VoxelGrid, keep_reachable, voxelize
 from tests.core.scenes import read_obj, scene_path, skip_reason
 
 # --- closed and thin test meshes; each comes with "surely inside" for points in its frame ---
