@@ -160,6 +160,28 @@ def remove_collection(name=COLLECTION):
     bpy.data.collections.remove(coll)
 
 
+#: Colours of the region overlay. Blender's default Solid viewport colours a face by its
+#: material's viewport colour, not by attributes, so the overlay carries one material per colour
+#: of the palette (region ``r`` takes colour ``(r - 1) % OVERLAY_COLOURS + 1``) as well as the
+#: colour attributes that renders and Material Preview show; both agree.
+OVERLAY_COLOURS = 48
+
+
+def region_palette(count):
+    """(count + 1, 4) linear RGBA per region label (row 0: no region), cycling the palette."""
+    palette = core.io.region_colours_linear(OVERLAY_COLOURS)
+    slot = np.r_[0, (np.arange(count) % OVERLAY_COLOURS) + 1]
+    return palette[slot]
+
+
+def _overlay_materials(me, made):
+    palette = core.io.region_colours_linear(OVERLAY_COLOURS)
+    for k in range(OVERLAY_COLOURS):
+        mat = _attribute_material(f"{MAT_OVERLAY} {k + 1:02d}", "region_color", made, emission=0.6)
+        mat.diffuse_color = tuple(float(x) for x in palette[k + 1])
+        me.materials.append(mat)
+
+
 def _overlay(extraction, root, made, colors):
     """The region overlay: each scene-voxel face coloured by the region of the empty voxel it faces."""
     op = extraction.overlay_polygons
@@ -171,7 +193,8 @@ def _overlay(extraction, root, made, colors):
     me.color_attributes.active_color_name = "region_color_corner"
     me.color_attributes.render_color_index = me.color_attributes.active_color_index
     # Emission keeps the colours readable inside closed rooms lit by nothing.
-    me.materials.append(_attribute_material(MAT_OVERLAY, "region_color", made, emission=0.6))
+    _overlay_materials(me, made)
+    me.polygons.foreach_set("material_index", ((op.group - 1) % OVERLAY_COLOURS).astype(np.int32))
     ov = _object(OVERLAY, me, root, made, "overlay")
     ov["regions"] = len(extraction.regions)
     return ov
@@ -222,7 +245,7 @@ def build(scene, extraction):
         pcoll = made.add(bpy.data.collections.new(PORTALS + " (new)"))
         pcoll[TAG] = "collection"
         root.children.link(pcoll)
-        colors = core.io.region_colours_linear(len(extraction.regions))
+        colors = region_palette(len(extraction.regions))
         _overlay(extraction, root, made, colors)
         _portal_objects(extraction, pcoll, made, colors)
         root["stats"] = json.dumps(extraction.stats)

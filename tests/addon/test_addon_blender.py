@@ -40,6 +40,15 @@ def test_extract_defaults_make_portals_and_overlay(ajar):
     attr = [n for n in mat.node_tree.nodes if n.type == "ATTRIBUTE"]
     assert attr and attr[0].attribute_name == "region_color"
     assert attr[0].outputs["Color"].links  # wired into the BSDF: EEVEE and Cycles show it
+    # the default Solid viewport shows material colours: one per palette colour, the face's region's
+    slots = np.empty(len(me.polygons), np.int32)
+    me.polygons.foreach_get("material_index", slots)
+    solid = np.array([me.materials[i].diffuse_color[:] for i in slots])
+    attr_colours = np.empty(4 * len(me.polygons), np.float32)
+    me.attributes["region_color"].data.foreach_get("color", attr_colours)
+    np.testing.assert_allclose(solid, attr_colours.reshape(-1, 4), atol=1e-6)
+    assert len(np.unique(np.round(solid, 3), axis=0)) == len(np.unique(slots)) >= 2
+    assert np.array_equal(slots, (regions - 1) % len(me.materials))
 
     portals = bpy.data.collections["OpenPortals Portals"].objects
     assert len(portals) == st["portals"]
