@@ -23,6 +23,10 @@ VOXELIZE_BYTES_PER_VOXEL = 6
 # Default budget when the caller gives none: what a 16 GB machine can spare for one run.
 DEFAULT_MAX_BYTES = 4 * 2**30
 
+# Share of the memory available now that core.analyze takes by default (the rest is left to
+# Blender, the scene and the other programs running).
+AVAILABLE_SHARE = 0.75
+
 
 def estimate_bytes(shape, *, analysis: bool = True) -> int:
     """Peak bytes to voxelize a grid of ``shape`` and (if ``analysis``) run the core on it.
@@ -45,6 +49,74 @@ def bytes_per_voxel(*, analysis: bool = True) -> int:
 def default_max_voxels() -> int:
     """Voxels that fit :data:`DEFAULT_MAX_BYTES` with the analysis."""
     return DEFAULT_MAX_BYTES // bytes_per_voxel()
+
+
+def available_bytes():
+    """Memory available to a new allocation now, in bytes (``MemAvailable`` of
+    ``/proc/meminfo``), or None where the system does not say (macOS, Windows)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def default_analysis_max_bytes() -> int:
+    """The budget of :func:`core.analyze` when it is given none: :data:`AVAILABLE_SHARE` of
+    :func:`available_bytes`, or :data:`DEFAULT_MAX_BYTES` where that is unknown."""
+    avail = available_bytes()
+    return DEFAULT_MAX_BYTES if avail is None else int(avail * AVAILABLE_SHARE)
+
+
+def analysis_bytes(shape) -> int:
+    """Peak bytes of :func:`core.analyze` on a grid of ``shape``, the grid itself not counted.
+
+    Examples
+    --------
+    >>> analysis_bytes((100, 100, 100)) == 100**3 * CORE_BYTES_PER_VOXEL
+    True
+    """
+    return math.prod(int(n) for n in shape) * CORE_BYTES_PER_VOXEL
+
+
+def check_analysis(shape, max_bytes=None) -> None:
+    """Refuse, with a ValueError that says what fits, a grid whose analysis needs more than
+    ``max_bytes`` (None: :func:`default_analysis_max_bytes`).
+
+    Examples
+    --------
+    >>> check_analysis((100, 100, 100), max_bytes=10**9)
+    >>> check_analysis((400, 200, 100), max_bytes=10**8)
+    Traceback (most recent call last):
+    ...
+    ValueError: the analysis of a 400 x 200 x 100 voxel grid (8.0 M voxels) needs about 192.0 MB, more than max_bytes = 100.0 MB; the largest grid of the same proportions that fits has 320 voxels along its longest axis (320 x 160 x 80): lower the resolution, analyse a smaller part of the scene, or raise max_bytes
+    """
+    if max_bytes is None:
+        limit, what = default_analysis_max_bytes(), "the memory budget"
+    else:
+        if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, float, np.integer, np.floating)) \
+                or not max_bytes > 0:
+            raise ValueError(f"max_bytes must be a positive number of bytes, or None; got {max_bytes!r}")
+        limit, what = int(max_bytes), "max_bytes"
+    need = analysis_bytes(shape)
+    if need <= limit:
+        return
+    shape = tuple(int(n) for n in shape)
+    fits = resolution_that_fits(shape, limit // CORE_BYTES_PER_VOXEL)
+    if fits:
+        advice = (f"the largest grid of the same proportions that fits has {fits} voxels along its "
+                  f"longest axis ({' x '.join(map(str, grid_shape(shape, max(shape) / fits)))})")
+    else:
+        advice = "not even a one-voxel grid fits"
+    share = f" ({AVAILABLE_SHARE:.0%} of the memory available now)" if max_bytes is None else ""
+    raise ValueError(
+        f"the analysis of a {' x '.join(map(str, shape))} voxel grid ({math.prod(shape) / 1e6:.1f} M voxels) "
+        f"needs about {format_bytes(need)}, more than {what} = {format_bytes(limit)}{share}; {advice}: "
+        f"lower the resolution, analyse a smaller part of the scene, or raise max_bytes"
+    )
 
 
 def format_bytes(n: float) -> str:

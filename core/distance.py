@@ -5,9 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import as_solid, check_border, distance_dtype
+from .parallel import copy_into, resolve_threads, run
+
+# A group of half-sweeps works on its own copy of the map, so more groups cost memory:
+# at most this many run at once (each holds 2 copies of the map, for the z transpose).
+MAX_GROUPS = 3
 
 
-def chessboard_distance(solid, *, border: str = "empty") -> np.ndarray:
+def chessboard_distance(solid, *, border: str = "empty", threads=1) -> np.ndarray:
     """Chessboard (26-) distance from every voxel to the nearest scene voxel.
 
     Parameters
@@ -18,6 +23,8 @@ def chessboard_distance(solid, *, border: str = "empty") -> np.ndarray:
         ``"empty"``: nothing outside the grid is scene (the paper's convention); the grid
         must hold at least one scene voxel. ``"solid"``: the grid is wrapped in one layer of
         scene voxels, so a voxel is never farther than its distance to the grid's outside.
+    threads : int or None
+        Threads to sweep on (None: every core). The result is the same for any count.
 
     Returns
     -------
@@ -33,6 +40,11 @@ def chessboard_distance(solid, *, border: str = "empty") -> np.ndarray:
     towards ``x`` follows a 26-path that advances one plane per step, so the minimum over
     the six sweeps is the exact distance. Each step is a handful of NumPy operations on
     one plane; nothing is quadratic in the distance.
+
+    The six half-sweeps each find the distance to the scene voxels in one cone of
+    directions, so they need not follow one another: with threads, groups of them run on
+    copies of the initial map and the copies are combined by their minimum, which is the
+    same exact distance.
 
     Examples
     --------
@@ -58,7 +70,10 @@ def chessboard_distance(solid, *, border: str = "empty") -> np.ndarray:
     dist[solid] = 0
     if border == "solid":
         np.minimum(dist, _distance_to_outside(solid.shape, dt), out=dist)
-    return _relax(dist)
+    threads = resolve_threads(threads)
+    if threads == 1:
+        return _relax(dist)
+    return _relax_parallel(dist, threads)
 
 
 def _distance_to_outside(shape, dt) -> np.ndarray:
@@ -85,6 +100,52 @@ def _relax(dist: np.ndarray) -> np.ndarray:
         else:
             _sweep_pair(np.moveaxis(dist, axis, 0))
     return dist
+
+
+def _relax_parallel(dist: np.ndarray, threads: int) -> np.ndarray:
+    """The six half-sweeps in groups on threads, each group on its own copy; their minimum."""
+    units = [(axis, step) for step in (1, -1) for axis in range(3) if dist.shape[axis] >= 2]
+    groups = min(threads, MAX_GROUPS, len(units))
+    if groups <= 1:
+        return _relax(dist)
+    plan = [units[g::groups] for g in range(groups)]
+    # Every large array is made here, in the calling thread: arrays that worker threads
+    # allocate and free would stay in their own heaps and add to the peak.
+    maps = [dist] + [dist.copy() for _ in plan[1:]]
+    works = [np.empty(np.moveaxis(dist, 2, 0).shape, dist.dtype) if any(a == 2 for a, _ in p) else None
+             for p in plan]
+    run([lambda m=m, p=p, w=w: _half_sweeps(m, p, w) for m, p, w in zip(maps, plan, works)], threads)
+    del works
+    for m in maps[1:]:
+        np.minimum(dist, m, out=dist)
+    return dist
+
+
+def _half_sweeps(dist: np.ndarray, units, work) -> None:
+    """Sweep ``dist`` in place along each ``(axis, step)`` of ``units``, in order; ``work``
+    is an array of ``dist``'s shape with axis 2 first (for the sweeps along axis 2)."""
+    a = np.empty(max(dist.shape) ** 2, dist.dtype)
+    b = np.empty_like(a)
+    for axis, step in units:
+        if axis == 2:
+            copy_into(work, np.moveaxis(dist, 2, 0), 1)
+            _sweep(work, step, a, b)
+            copy_into(np.moveaxis(dist, 2, 0), work, 1)
+        else:
+            _sweep(np.moveaxis(dist, axis, 0), step, a, b)
+
+
+def _sweep(v: np.ndarray, step: int, a: np.ndarray, b: np.ndarray) -> None:
+    """One sweep of ``v`` along its first axis (forward for ``step`` 1), in place;
+    ``a`` and ``b`` are scratch of at least one plane."""
+    n = v.shape[0]
+    size = v[0].size
+    a = a[:size].reshape(v.shape[1:])
+    b = b[:size].reshape(v.shape[1:])
+    for k in (range(1, n) if step == 1 else range(n - 2, -1, -1)):
+        _min3x3(v[k - step], a, b)
+        b += 1
+        np.minimum(v[k], b, out=v[k])
 
 
 def _sweep_pair(v: np.ndarray) -> None:

@@ -7,6 +7,9 @@ from dataclasses import dataclass
 import cc3d
 import numpy as np
 
+from ._chunked import scatter_on_roots
+from .parallel import resolve_threads, run
+
 
 def components6(values: np.ndarray) -> np.ndarray:
     """6-connected components of voxels with equal non-zero ``values``, numbered 1..n in C order.
@@ -82,7 +85,7 @@ class ForestLabeling:
 
 
 def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndarray,
-                    opening: np.ndarray) -> ForestLabeling:
+                    opening: np.ndarray, *, threads: int = 1) -> ForestLabeling:
     """Lf, the opening-forest labeling (Definition 9), made 6-connected.
 
     Every voxel takes the label of the region root that its forest tree hangs from.
@@ -99,32 +102,48 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     larger opening, then the smaller label). A part whose neighbours are all detached
     parts waits until one of them has joined a region; then only the faces to settled
     neighbours count. The number of voxels relabelled is reported.
+
+    ``threads`` (a whole number, or None for every core) follows the parent chains of chunks of voxels on that
+    many threads; chains only read the forest and the roots, so the result is the same.
     """
     flat_roots = roots_labels.reshape(-1)
     parent = forest.reshape(-1)
     # One step settles roots, scene voxels (their own parents) and children of roots.
     definition = flat_roots[parent]
-    deep = np.flatnonzero(definition == 0)
-    deep = deep[~solid.reshape(-1)[deep]]
-    if deep.size:
-        # Follow the chains of the rest: every step strictly increases Ω and most chains
-        # are a step or two long, so this touches few voxels more than once.
-        deep = deep.astype(np.int32 if forest.size < 2**31 else np.int64)
-        cur = parent[parent[deep]]
-        todo = np.arange(deep.size)
-        for _ in range(int(opening.max()) + 1):  # a chain is at most that long
-            lab = flat_roots[cur[todo]]
-            definition[deep[todo]] = lab
-            todo = todo[lab == 0]
-            if not todo.size:
-                break
-            cur[todo] = parent[cur[todo]]
-        else:
-            raise ValueError("forest is not an opening forest: some parent chains do not reach a root")
+    # The rest follow their chains, in chunks of voxels so that the bookkeeping stays
+    # small whatever share of the space is deep (over a third on real scenes).
+    top = int(opening.max()) + 1  # a chain is at most that long
+    solid_flat = solid.reshape(-1)
+    parts = [slice(a, min(a + _CHUNK, definition.size)) for a in range(0, definition.size, _CHUNK)]
+    run([lambda s=s: _follow_chains(definition, parent, flat_roots, solid_flat, s, top) for s in parts],
+        resolve_threads(threads))
     definition = definition.reshape(forest.shape)
     labels, moved, parts = _connect(definition, roots_labels, opening)
     return ForestLabeling(labels=labels, definition_labels=definition,
                           reassigned_voxels=moved, detached_parts=parts)
+
+
+_CHUNK = 1 << 18  # voxels whose chains are followed at once: temporaries of a few MB
+
+
+def _follow_chains(definition, parent, flat_roots, solid_flat, s: slice, top: int) -> None:
+    """Definition 9 on the voxels ``s`` not settled in one step: follow each parent chain
+    to a root and write its label into ``definition``."""
+    deep = np.flatnonzero(definition[s] == 0)
+    deep = deep[~solid_flat[s][deep]]
+    if not deep.size:
+        return
+    deep = (deep + s.start).astype(parent.dtype)
+    cur = parent[parent[deep]]
+    for _ in range(top):
+        lab = flat_roots[cur]
+        settled = lab != 0
+        definition[deep[settled]] = lab[settled]
+        if settled.all():
+            return
+        keep = ~settled
+        deep, cur = deep[keep], parent[cur[keep]]
+    raise ValueError("forest is not an opening forest: some parent chains do not reach a root")
 
 
 def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
@@ -135,11 +154,8 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
     if ncomp == nlab:
         return labels, 0, 0
     # The label of each anchored component (the one holding a region root), from its root.
-    cf = comp.reshape(-1)
-    rl = roots_labels.reshape(-1)
-    sel = np.flatnonzero(rl)
     comp_label = np.zeros(ncomp + 1, np.int64)
-    comp_label[cf[sel]] = rl[sel]
+    scatter_on_roots(comp_label, roots_labels, comp, roots_labels)
     detached = comp_label == 0
     detached[0] = False
     dmask = detached[comp]
@@ -147,7 +163,7 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
     moved = int(dmask.sum())
     # Root opening of each label, for tie-breaking.
     root_open = np.zeros(nlab + 1, np.int64)
-    root_open[rl[sel]] = opening.reshape(-1)[sel]
+    scatter_on_roots(root_open, roots_labels, roots_labels, opening)
     # Faces between components, where at least one side is detached.
     pairs = []
     for axis in range(3):
@@ -159,6 +175,7 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
         m &= lo > 0
         m &= hi > 0
         pairs.append(np.stack([lo[m], hi[m]], 1))
+        del lo, hi, m  # views of comp: they would keep it alive
     pairs = np.concatenate(pairs)
     pairs = np.concatenate([pairs, pairs[:, ::-1]])  # both directions
     pairs = pairs[detached[pairs[:, 0]]]  # (detached part, neighbour component)
@@ -185,8 +202,10 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
         target[s[first]] = home[first]
         settled[s[first]] = True
     final = comp_label[_resolve(target, np.arange(ncomp + 1))]
+    moved_to = final[comp[dmask]]
+    del comp  # before the copy: the peak of the whole analysis can be here
     out = labels.copy()
-    out[dmask] = final[comp[dmask]]
+    out[dmask] = moved_to
     return out, moved, parts
 
 

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .parallel import MIN_SLAB, contiguous, resolve_threads, run, slabs
+
 _POS_BITS = 16  # a key is (radius << 16) | position along the swept axis
 _POS_MASK = (1 << _POS_BITS) - 1
 
@@ -27,13 +29,16 @@ class OpeningForest:
     forest: np.ndarray
 
 
-def opening_forest(distance: np.ndarray) -> OpeningForest:
+def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
     """Opening map and opening forest of a chessboard distance map.
 
     Parameters
     ----------
     distance : (nx, ny, nz) unsigned integer array
         D∞ as returned by :func:`core.chessboard_distance` (0 on S).
+    threads : int or None
+        Threads to run on (None: every core). The lines of a pass are independent, so each
+        thread takes a slab of them; the result is the same for any count.
 
     Returns
     -------
@@ -87,22 +92,23 @@ def opening_forest(distance: np.ndarray) -> OpeningForest:
         raise ValueError(f"distance must be 3-D; got shape {dist.shape}")
     if max(dist.shape) >= 2**15:
         raise ValueError(f"grid axis of {max(dist.shape)} voxels is longer than supported (32767)")
+    threads = resolve_threads(threads)
     rmax = int(dist.max()) if dist.size else 0
     # Pass along z, then y, then x; each works on a copy with its axis first (planes contiguous).
-    rad = np.ascontiguousarray(np.moveaxis(dist, 2, 0), dtype=np.int16)
+    rad = contiguous(np.moveaxis(dist, 2, 0), threads, np.int16)
     src = {}
     for axis, nxt in ((2, 1), (1, 0), (0, None)):
-        out_r, src[axis] = _dilate_axis(rad, rmax)
+        out_r, src[axis] = _dilate_axis(rad, rmax, threads)
         if nxt is None:
             rad = out_r
             break
         natural = np.moveaxis(out_r, 0, axis)
         del out_r
-        rad = np.ascontiguousarray(np.moveaxis(natural, nxt, 0))
+        rad = contiguous(np.moveaxis(natural, nxt, 0), threads)
         del natural
-    opening = rad.astype(dist.dtype)
+    opening = contiguous(rad, threads, dist.dtype)
     del rad
-    forest = _centres(src, opening, dist)
+    forest = _centres(src, opening, dist, threads)
     return OpeningForest(opening=opening, forest=forest)
 
 
@@ -112,24 +118,38 @@ def _key_dtype(n: int, rmax: int):
     return bits, (np.uint16 if top < 2**16 else np.uint32)
 
 
-def _dilate_axis(rad: np.ndarray, rmax: int):
+def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1):
     """One separable pass along axis 0 of ``rad`` (int16, C-contiguous).
 
     Returns the radius of the largest ball covering each voxel along that axis (int16)
     and the position along the axis of the voxel that holds it (uint16), same layout.
     A key ``(radius << bits) | position`` orders balls by radius, then by position.
+    Each thread takes a slab of the lines (columns of the (n, P) view).
     """
     n = rad.shape[0]
     r2 = rad.reshape(n, -1)
     bits, kdt = _key_dtype(n, rmax)
-    fwd = _half_pass(r2, bits, kdt)
+    out_r = np.empty(r2.shape, np.int16)
+    out_src = np.empty(r2.shape, np.int16)
+    # The scratch of every slab is made here, in the calling thread: arrays that worker
+    # threads allocate and free would stay in their own heaps and add to the peak.
+    scratch = (np.empty(r2.shape, kdt), np.empty(r2.shape, kdt), np.empty(r2.shape, bool),
+               np.empty(r2.shape, bool), np.empty(r2.shape, kdt))
+    parts = slabs(r2.shape[1], threads, MIN_SLAB // 4)
+    run([lambda s=s: _dilate_lines(r2[:, s], bits, kdt, out_r[:, s], out_src[:, s],
+                                   [a[:, s] for a in scratch]) for s in parts], threads)
+    return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
+
+
+def _dilate_lines(r2, bits, kdt, out_r, out_src, scratch) -> None:
+    """Both halves of the pass on the lines (columns) of ``r2``, into ``out_r``, ``out_src``;
+    ``scratch`` is five arrays shaped like ``r2``: forward keys, backward keys, two masks, late keys."""
+    fwd, best, stays, outlive, late = scratch
+    _half_pass(r2, bits, kdt, scratch=(fwd, stays, outlive, late))
     # The other half is the same sweep on the reversed lines (a view), with positions
     # counted from the far end, so that there too the maximum picks the nearest of equal
     # balls. Its last sweep merges the two halves plane by plane, while they are in cache.
-    out_r = np.empty(r2.shape, np.int16)
-    out_src = np.empty(r2.shape, np.int16)
-    _half_pass(r2[::-1], bits, kdt, merge=(fwd, out_r, out_src))
-    return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
+    _half_pass(r2[::-1], bits, kdt, merge=(fwd, out_r, out_src), scratch=(best, stays, outlive, late))
 
 
 def _merge_plane(f, b, i, k, mask, bits, out_r, out_src, t):
@@ -157,14 +177,16 @@ def _merge_plane(f, b, i, k, mask, bits, out_r, out_src, t):
     np.add(jf, jb, out=out_src)
 
 
-def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
+def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None) -> np.ndarray:
     """``out[i] = max {key[j] : j <= i < j + r[j]}`` along axis 0 of an (n, P) array.
 
     ``key[j] = (r[j] << bits) | j`` (dtype ``kdt``) orders balls by radius, then by
     position. ``r`` (int16, rows contiguous; it may be a reversed view) must be
     1-Lipschitz along axis 0. Returns a new (n, P) array of keys; or, given ``merge =
     (forward, out_r, out_src)`` (this being the backward half, on reversed lines), merges
-    each finished plane with the forward half into ``out_r`` and ``out_src``.
+    each finished plane with the forward half into ``out_r`` and ``out_src``. ``scratch``
+    = (keys, two masks, late keys), each (n, P), is used instead of new arrays (the keys
+    are the result).
 
     Block structure: a block opens at the first voxel not covered by the ball that
     opened the previous block, so every ball alive at ``i`` either lies in ``i``'s block
@@ -172,10 +194,11 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
     outlives; those are collected where they die and spread back by a running maximum.
     """
     n, p = r.shape
-    best = np.empty((n, p), kdt)
+    if scratch is None:
+        scratch = (np.empty((n, p), kdt), np.empty((n, p), bool), np.empty((n, p), bool), np.empty((n, p), kdt))
+    # stays: False where a block opens; outlive: the ball outlives its block and may matter after it
+    best, stays, outlive, late = scratch
     key = np.empty(p, kdt)
-    stays = np.empty((n, p), bool)  # False where a block opens
-    outlive = np.empty((n, p), bool)  # the ball outlives its block and may matter after it
     block_end = np.zeros(p, np.int16)  # where the ball that opened the current block ends
     end = np.empty(p, np.int16)
     end_prev = np.full(p, -1, np.int16)
@@ -209,7 +232,7 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
         end_prev, end = end, end_prev
     # ... and only if no later ball of its block is at least as large (that one lives
     # longer). Each ball that still outlives is dropped where it dies, in the next block.
-    late = np.zeros((n, p), kdt)
+    late[...] = 0
     run = zero.copy()
     for k in range(n - 1, -1, -1):
         kk = key
@@ -247,36 +270,51 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None) -> np.ndarray:
     return None if merge is not None else best
 
 
-def _centres(src: dict, opening: np.ndarray, dist: np.ndarray) -> np.ndarray:
+_SLAB = 1 << 18
+
+
+def _centres(src: dict, opening: np.ndarray, dist: np.ndarray, threads: int = 1) -> np.ndarray:
     """Compose the per-pass source positions into the flat index of each voxel's parent.
 
     ``src[a]`` is in the layout of the pass along ``a`` (axis ``a`` first, the others in
     order): the voxel (c0, x1, x2) got its ball along y from (c0, c1, x2), which got it
-    along z from (c0, c1, c2).
+    along z from (c0, c1, c2). Done by slabs of x planes (on threads), which only read
+    ``src``, so the slabs do not depend on each other and the temporaries stay small.
     """
     n0, n1, n2 = opening.shape
     idx = np.int32 if opening.size < 2**31 else np.int64
+    forest = np.empty(opening.shape, idx)
+    flat = [src[a].reshape(-1) for a in (0, 1, 2)]
+    # Slabs of about _SLAB voxels: temporaries of a few MB, whichever thread frees them.
+    parts = slabs(n0, max(threads, -(-opening.size // _SLAB)))
+    run([lambda s=s: _centres_slab(flat, opening, dist, forest, s, idx) for s in parts], threads)
+    return forest
+
+
+def _centres_slab(flat, opening, dist, forest, s: slice, idx) -> None:
+    """:func:`_centres` on the x planes ``s``."""
+    n0, n1, n2 = opening.shape
+    i0 = np.arange(s.start, s.stop, dtype=idx).reshape(-1, 1, 1)
     i1 = np.arange(n1, dtype=idx).reshape(1, n1, 1)
     i2 = np.arange(n2, dtype=idx).reshape(1, 1, n2)
-    forest = src.pop(0).astype(idx)  # c0, natural layout (pass along x had x first)
-    c0 = forest.astype(np.uint16)
+    out = forest[s]
+    c0 = flat[0].reshape(opening.shape)[s]  # natural layout (the pass along x had x first)
     # c1 = src1[x1, c0, x2]
-    forest *= n2
-    forest += i1 * (n0 * n2) + i2
-    c1 = src.pop(1).reshape(-1)[forest]
+    np.multiply(c0, n2, out=out, dtype=idx, casting="unsafe")
+    out += i1 * (n0 * n2) + i2
+    c1 = flat[1][out]
     # c2 = src2[x2, c0, c1]
-    np.multiply(c0, n1, out=forest, dtype=idx, casting="unsafe")
-    forest += c1
-    forest += i2 * (n0 * n1)
-    c2 = src.pop(2).reshape(-1)[forest]
+    np.multiply(c0, n1, out=out, dtype=idx, casting="unsafe")
+    out += c1
+    out += i2 * (n0 * n1)
+    c2 = flat[2][out]
     # flat index (c0 * n1 + c1) * n2 + c2
-    np.multiply(c0, n1, out=forest, dtype=idx, casting="unsafe")
-    del c0
-    forest += c1
+    np.multiply(c0, n1, out=out, dtype=idx, casting="unsafe")
+    out += c1
     del c1
-    forest *= n2
-    forest += c2
+    out *= n2
+    out += c2
     del c2
-    root = np.flatnonzero(opening.reshape(-1) == dist.reshape(-1))  # includes S, where both are 0
-    forest.reshape(-1)[root] = root.astype(idx)
-    return forest
+    root = opening[s] == dist[s]  # includes S, where both are 0
+    own = (i0 * n1 + i1) * n2 + i2
+    np.copyto(out, own, where=root)

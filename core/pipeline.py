@@ -8,10 +8,12 @@ from functools import cached_property
 
 import numpy as np
 
+from . import budget
 from ._validate import as_solid, check_border
 from .distance import chessboard_distance
 from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
 from .opening import opening_forest
+from .parallel import resolve_threads
 from .portals import extract_portals, region_graph
 
 STAGES = ("distance", "opening", "labels", "portals")
@@ -69,7 +71,7 @@ class AnalysisResult:
         return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in self.portals)
 
 
-def analyze(solid, border: str = "empty") -> AnalysisResult:
+def analyze(solid, border: str = "empty", *, max_bytes=None, threads=None) -> AnalysisResult:
     """Run the paper's Sections 3.1-3.4 on a voxel grid.
 
     Parameters
@@ -80,6 +82,13 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
     border : {"empty", "solid"}
         What lies outside the grid: nothing (``"empty"``, the paper's convention; the grid
         must then hold a scene voxel) or scene (``"solid"``, as if padded by one layer of S).
+    max_bytes : int or None
+        Memory the analysis may use. A grid that needs more is refused before anything is
+        allocated, with the bytes it needs and the largest resolution that fits. None:
+        :func:`core.budget.default_analysis_max_bytes`, a share of the available memory.
+    threads : int or None
+        Threads for the distance, opening and labeling sweeps; None uses every core. The
+        result is the same for any count.
 
     Returns
     -------
@@ -95,26 +104,31 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
     >>> int(res.labels.max()), [p.regions for p in res.portals]
     (3, [(1, 2), (2, 3)])
     """
-    solid = as_solid(solid)
     border = check_border(border)
+    threads = resolve_threads(threads)
+    if np.ndim(solid) == 3:  # before as_solid, which may copy; it refuses other ranks
+        budget.check_analysis(np.shape(solid), max_bytes)
+    solid = as_solid(solid)
     times = {}
     t = time.perf_counter()
-    dist = chessboard_distance(solid, border=border)
+    dist = chessboard_distance(solid, border=border, threads=threads)
     times["distance"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    of = opening_forest(dist)
+    of = opening_forest(dist, threads=threads)
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()
     roots = forest_roots(of.opening, dist)
     rr = region_roots(of.opening, roots)
-    fl = forest_labeling(of.forest, rr, solid, of.opening)
+    fl = forest_labeling(of.forest, rr, solid, of.opening, threads=threads)
+    labels, moved, parts = fl.labels, fl.reassigned_voxels, fl.detached_parts
+    del fl  # its definition_labels would stay alive through the portals (4 bytes a voxel)
     times["labels"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    portals = extract_portals(fl.labels)
-    regions = region_graph(fl.labels, portals, rr, of.opening)
+    portals = extract_portals(labels)
+    regions = region_graph(labels, portals, rr, of.opening)
     times["portals"] = time.perf_counter() - t
 
     stats = {
@@ -122,9 +136,10 @@ def analyze(solid, border: str = "empty") -> AnalysisResult:
         "seconds": times,
         "regions": len(regions),
         "portals": len(portals),
-        "reassigned_voxels": fl.reassigned_voxels,
-        "detached_parts": fl.detached_parts,
+        "reassigned_voxels": moved,
+        "detached_parts": parts,
+        "threads": threads,
     }
     return AnalysisResult(distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
-                          labels=fl.labels, portals=portals, regions=regions, border=border,
+                          labels=labels, portals=portals, regions=regions, border=border,
                           stats=stats)

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._chunked import bincount, scatter_on_roots
+
 
 @dataclass(frozen=True)
 class Portal:
@@ -76,12 +78,13 @@ def extract_portals(labels: np.ndarray) -> tuple:
             continue
         lo = lab[tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))]
         hi = lab[tuple(slice(1, None) if a == axis else slice(None) for a in range(3))]
-        m = lo != hi  # region boundaries and scene surfaces; keep the former
+        # region boundaries, not scene surfaces: filtered before any index array is made
+        m = lo != hi
+        m &= lo > 0
+        m &= hi > 0
         flat = np.flatnonzero(m)
         a = lo[m].astype(np.int64)
         b = hi[m].astype(np.int64)
-        keep = (a > 0) & (b > 0)
-        flat, a, b = flat[keep], a[keep], b[keep]
         if not flat.size:
             continue
         ijk = np.stack(np.unravel_index(flat, m.shape), 1)
@@ -105,10 +108,9 @@ def region_graph(labels: np.ndarray, portals, roots_labels: np.ndarray, opening:
     """The region adjacency graph: one :class:`Region` per label, in label order."""
     lab = labels.reshape(-1)
     m = int(lab.max()) if lab.size else 0
-    counts = np.bincount(lab, minlength=m + 1)
+    counts = bincount(lab, m + 1)
     root_open = np.zeros(m + 1, np.int64)
-    sel = roots_labels.reshape(-1) > 0
-    root_open[lab[sel]] = opening.reshape(-1)[sel]
+    scatter_on_roots(root_open, roots_labels, lab, opening)
     neigh = {i: {} for i in range(1, m + 1)}
     for p in portals:
         a, b = p.regions

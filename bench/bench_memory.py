@@ -1,0 +1,111 @@
+"""Peak memory of core.analyze per voxel, each measurement in a fresh process, against core.budget.
+
+    python bench/bench_memory.py [--resolution 256] [--threads 1 2] [--scenes two_rooms sponza_crytek_lowpoly ...]
+
+For two_rooms the grid is ``core.synthetic.two_rooms(n, height=n)`` (n³); for a scene of
+../shared/scenes, ``core.voxelize`` of its OBJ (``tests/core/scenes.read_obj``) at that
+resolution. The peak is the peak resident set (VmHWM, reset through /proc/self/clear_refs
+once the grid is made) minus the resident set just before ``core.analyze``, over the voxel
+count: every array the result holds is in it, the grid is not. ``budget`` is
+``core.budget.CORE_BYTES_PER_VOXEL``, what ``core.analyze(max_bytes=...)`` assumes.
+Linux only (/proc). Prints one JSON line per measurement, then a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+REAL = ("sponza_crytek_lowpoly", "oa_rpg3dm2", "cornell_box")
+
+
+def _status_bytes(field: str) -> int:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(field + ":"):
+                return int(line.split()[1]) * 1024
+    raise RuntimeError(field)
+
+
+def make_grid(scene: str, resolution: int):
+    """The bool grid of ``scene`` at ``resolution`` (None if the scene is not there)."""
+    sys.path.insert(0, str(ROOT))
+    sys.path.insert(0, str(ROOT / "tests" / "core"))
+    import core
+    if scene == "two_rooms":
+        from core.synthetic import two_rooms
+        return two_rooms(resolution, seed=0, height=resolution)
+    from scenes import read_obj, scene_path
+    path = scene_path(scene)
+    if path is None:
+        return None
+    vertices, triangles, _ = read_obj(path)
+    return core.voxelize(vertices, triangles, resolution=resolution).solid
+
+
+def measure(scene: str, resolution: int, threads: int) -> dict:
+    """In this process: make the grid, then the peak of one core.analyze over it."""
+    import gc
+    import time
+    solid = make_grid(scene, resolution)
+    if solid is None:
+        return {"scene": scene, "missing": True}
+    import core
+    from core import budget
+    gc.collect()
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+    base = _status_bytes("VmRSS")
+    t = time.perf_counter()
+    res = core.analyze(solid, threads=threads)
+    seconds = time.perf_counter() - t
+    peak = _status_bytes("VmHWM") - base
+    return {"scene": scene, "resolution": resolution, "threads": threads, "shape": list(solid.shape),
+            "voxels": int(solid.size), "peak_bytes": peak, "bytes_per_voxel": peak / solid.size,
+            "budget_bytes_per_voxel": budget.CORE_BYTES_PER_VOXEL, "seconds": seconds,
+            "regions": res.stats["regions"], "portals": res.stats["portals"],
+            "detached_parts": res.stats["detached_parts"], "reassigned_voxels": res.stats["reassigned_voxels"]}
+
+
+def run_child(scene: str, resolution: int, threads: int) -> dict:
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--child", scene,
+           "--resolution", str(resolution), "--threads", str(threads)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        return {"scene": scene, "error": (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--resolution", type=int, default=256)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--scenes", nargs="+", default=["two_rooms", *REAL])
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    if a.child:
+        print(json.dumps(measure(a.child, a.resolution, a.threads[0])))
+        return
+    rows = []
+    for scene in a.scenes:
+        for t in a.threads:
+            row = run_child(scene, a.resolution, t)
+            print(json.dumps(row), flush=True)
+            rows.append(row)
+    print("\n| scene | grid | threads | peak B/voxel | budget B/voxel | regions | portals | seconds |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if "peak_bytes" in r:
+            print(f"| {r['scene']} | {'×'.join(map(str, r['shape']))} | {r['threads']} | "
+                  f"{r['bytes_per_voxel']:.1f} | {r['budget_bytes_per_voxel']} | {r['regions']} | "
+                  f"{r['portals']} | {r['seconds']:.2f} |")
+        else:
+            print(f"| {r['scene']} | – | – | {r.get('error', 'scene not found')} | | | | |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,30 @@
+"""Whole-grid reductions done by chunks of voxels, so that no temporary the size of the grid
+(an int64 index array, a cast copy) is made."""
+
+from __future__ import annotations
+
+import numpy as np
+
+CHUNK = 1 << 20  # voxels per chunk: temporaries of a few MB
+
+
+def scatter_on_roots(out: np.ndarray, roots_labels: np.ndarray, keys: np.ndarray, values: np.ndarray) -> None:
+    """``out[keys[x]] = values[x]`` for every voxel x where ``roots_labels`` is not 0.
+
+    Where several voxels share a key, the value of the last one in C order is kept (as with
+    one fancy assignment over the whole grid).
+    """
+    rl, k, v = roots_labels.reshape(-1), keys.reshape(-1), values.reshape(-1)
+    for lo in range(0, rl.size, CHUNK):
+        sel = np.flatnonzero(rl[lo:lo + CHUNK])
+        if sel.size:
+            out[k[lo:lo + CHUNK][sel]] = v[lo:lo + CHUNK][sel]
+
+
+def bincount(labels: np.ndarray, length: int) -> np.ndarray:
+    """``np.bincount(labels.ravel(), minlength=length)`` without its int64 copy of the grid."""
+    lab = labels.reshape(-1)
+    counts = np.zeros(length, np.int64)
+    for lo in range(0, lab.size, CHUNK):
+        counts += np.bincount(lab[lo:lo + CHUNK], minlength=length)
+    return counts

@@ -1,0 +1,84 @@
+"""Threads for the core's sweeps: NumPy releases the GIL inside its loops, so independent
+slabs of a sweep run side by side on plain Python threads.
+
+Every split used by the core is into pieces that do not read each other's output, so the
+result is the same, bit for bit, for any thread count.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+# Below this many elements per slab the Python overhead of a thread outweighs the gain.
+MIN_SLAB = 1 << 14
+
+
+def cpu_count() -> int:
+    """Cores this process may run on (the affinity mask where the system has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # macOS, Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def resolve_threads(threads) -> int:
+    """The thread count to use: ``None`` means every core; otherwise a whole number >= 1.
+
+    Examples
+    --------
+    >>> resolve_threads(3)
+    3
+    >>> resolve_threads(None) >= 1
+    True
+    """
+    if threads is None:
+        return cpu_count()
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be a whole number of at least 1, or None for every core; got {threads!r}")
+    return int(threads)
+
+
+def slabs(n: int, threads: int, min_size: int = 1) -> list[slice]:
+    """Split ``range(n)`` into at most ``threads`` contiguous slices of near-equal length,
+    none shorter than ``min_size`` (unless there is only one).
+
+    Examples
+    --------
+    >>> slabs(10, 3)
+    [slice(0, 4, None), slice(4, 7, None), slice(7, 10, None)]
+    >>> slabs(10, 3, min_size=6)
+    [slice(0, 10, None)]
+    """
+    k = max(1, min(threads, n // max(1, min_size), n))
+    cuts = [n * i // k for i in range(k + 1)]
+    return [slice(cuts[i], cuts[i + 1]) for i in range(k)]
+
+
+def run(tasks, threads: int) -> list:
+    """Call each of ``tasks`` (callables without arguments); their results, in order.
+
+    One task, or one thread, runs in the calling thread; otherwise a pool of at most
+    ``threads`` threads runs them. An exception in a task is raised here.
+    """
+    tasks = list(tasks)
+    if threads <= 1 or len(tasks) <= 1:
+        return [t() for t in tasks]
+    with ThreadPoolExecutor(max_workers=min(threads, len(tasks))) as pool:
+        futures = [pool.submit(t) for t in tasks]
+        return [f.result() for f in futures]
+
+
+def copy_into(dst: np.ndarray, src: np.ndarray, threads: int) -> np.ndarray:
+    """``dst[...] = src`` (same shape; ``src`` may be any view, a transpose say), by slabs
+    of ``dst``'s first axis."""
+    parts = slabs(dst.shape[0], threads, max(1, MIN_SLAB // max(1, dst[0].size)))
+    run([lambda s=s: np.copyto(dst[s], src[s], casting="unsafe") for s in parts], threads)
+    return dst
+
+
+def contiguous(src: np.ndarray, threads: int, dtype=None) -> np.ndarray:
+    """A C-contiguous copy of ``src`` (of ``dtype`` if given), made by slabs on threads."""
+    return copy_into(np.empty(src.shape, dtype or src.dtype), src, threads)
