@@ -6,14 +6,22 @@ a grid is refused before anything large is allocated rather than failing half-wa
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
 
 import numpy as np
 
-# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...): measured by
-# bench/bench_core.py as the peak resident set over the grid, 22.1-24.3 at 128³-384³
-# (results kept: D, Ω, the int32 forest, region roots, labels); rounded up for headroom.
-CORE_BYTES_PER_VOXEL = 26
+# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...), the grid
+# itself not counted: measured by bench/bench_memory.py as the peak resident set over the
+# voxel count, each run in a fresh process, 20.2-22.3 at resolution 256 on two_rooms and the
+# three shared real scenes, 21.2-24.1 at 512 (32-bit keys in the opening), with 1 or 2
+# threads (results kept: D, Ω, the int32 forest, region roots, labels); rounded up.
+CORE_BYTES_PER_VOXEL = 25
+# ... plus what does not grow with the grid: the interpreter's and NumPy's buffers, and for
+# each thread its stack and heap (measured: 2.5-5 MB a thread at resolution 128).
+CORE_FIXED_BYTES = 8 * 2**20
+CORE_THREAD_BYTES = 4 * 2**20
 
 # Peak bytes per voxel of core.voxelize: the bool grid itself, the fill's parity grids
 # (three bool grids and a uint8 count) and core.keep_reachable's labels (uint32).
@@ -34,7 +42,7 @@ def estimate_bytes(shape, *, analysis: bool = True) -> int:
     Examples
     --------
     >>> estimate_bytes((100, 100, 100))
-    27000000
+    26000000
     """
     return math.prod(int(n) for n in shape) * bytes_per_voxel(analysis=analysis)
 
@@ -71,18 +79,45 @@ def default_analysis_max_bytes() -> int:
     return DEFAULT_MAX_BYTES if avail is None else int(avail * AVAILABLE_SHARE)
 
 
-def analysis_bytes(shape) -> int:
-    """Peak bytes of :func:`core.analyze` on a grid of ``shape``, the grid itself not counted.
+def _malloc_trim():
+    """glibc's ``malloc_trim``, or None on other C libraries (macOS, Windows, musl)."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        trim = libc.malloc_trim
+    except (OSError, AttributeError, TypeError):
+        return None
+    trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
+    return trim
+
+
+_TRIM = _malloc_trim()
+
+
+def release_free_memory() -> None:
+    """Give the pages of freed temporaries back to the system (glibc only; elsewhere nothing).
+
+    glibc keeps freed blocks of up to 32 MB in its heaps, where the next, larger, array
+    cannot use them; between the stages of :func:`core.analyze` that kept 4-8 bytes a voxel
+    resident for nothing, which :data:`CORE_BYTES_PER_VOXEL` would otherwise have to cover.
+    """
+    if _TRIM is not None:
+        _TRIM(0)
+
+
+def analysis_bytes(shape, threads: int = 1) -> int:
+    """Peak bytes of :func:`core.analyze` on a grid of ``shape`` with ``threads`` threads, the
+    grid itself not counted.
 
     Examples
     --------
-    >>> analysis_bytes((100, 100, 100)) == 100**3 * CORE_BYTES_PER_VOXEL
+    >>> analysis_bytes((100, 100, 100)) == 100**3 * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES + CORE_THREAD_BYTES
     True
     """
-    return math.prod(int(n) for n in shape) * CORE_BYTES_PER_VOXEL
+    return (math.prod(int(n) for n in shape) * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES
+            + max(1, int(threads)) * CORE_THREAD_BYTES)
 
 
-def check_analysis(shape, max_bytes=None) -> None:
+def check_analysis(shape, max_bytes=None, threads: int = 1) -> None:
     """Refuse, with a ValueError that says what fits, a grid whose analysis needs more than
     ``max_bytes`` (None: :func:`default_analysis_max_bytes`).
 
@@ -92,7 +127,10 @@ def check_analysis(shape, max_bytes=None) -> None:
     >>> check_analysis((400, 200, 100), max_bytes=10**8)
     Traceback (most recent call last):
     ...
-    ValueError: the analysis of a 400 x 200 x 100 voxel grid (8.0 M voxels) needs about 192.0 MB, more than max_bytes = 100.0 MB; the largest grid of the same proportions that fits has 320 voxels along its longest axis (320 x 160 x 80): lower the resolution, analyse a smaller part of the scene, or raise max_bytes
+    ValueError: the analysis of a 400 x 200 x 100 voxel grid (8.0 M voxels) needs about 212.6 MB, \
+more than max_bytes = 100.0 MB; the largest grid of the same proportions that fits has 302 voxels \
+along its longest axis (302 x 151 x 76): lower the resolution, analyse a smaller part of the scene, \
+or raise max_bytes
     """
     if max_bytes is None:
         limit, what = default_analysis_max_bytes(), "the memory budget"
@@ -101,11 +139,12 @@ def check_analysis(shape, max_bytes=None) -> None:
                 or not max_bytes > 0:
             raise ValueError(f"max_bytes must be a positive number of bytes, or None; got {max_bytes!r}")
         limit, what = int(max_bytes), "max_bytes"
-    need = analysis_bytes(shape)
+    need = analysis_bytes(shape, threads)
     if need <= limit:
         return
     shape = tuple(int(n) for n in shape)
-    fits = resolution_that_fits(shape, limit // CORE_BYTES_PER_VOXEL)
+    fixed = analysis_bytes((0,), threads)
+    fits = resolution_that_fits(shape, max(0, limit - fixed) // CORE_BYTES_PER_VOXEL)
     if fits:
         advice = (f"the largest grid of the same proportions that fits has {fits} voxels along its "
                   f"longest axis ({' x '.join(map(str, grid_shape(shape, max(shape) / fits)))})")

@@ -8,7 +8,6 @@ import cc3d
 import numpy as np
 
 from ._chunked import scatter_on_roots
-from .parallel import resolve_threads, run
 
 
 def components6(values: np.ndarray) -> np.ndarray:
@@ -85,7 +84,7 @@ class ForestLabeling:
 
 
 def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndarray,
-                    opening: np.ndarray, *, threads: int = 1) -> ForestLabeling:
+                    opening: np.ndarray) -> ForestLabeling:
     """Lf, the opening-forest labeling (Definition 9), made 6-connected.
 
     Every voxel takes the label of the region root that its forest tree hangs from.
@@ -102,9 +101,6 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     larger opening, then the smaller label). A part whose neighbours are all detached
     parts waits until one of them has joined a region; then only the faces to settled
     neighbours count. The number of voxels relabelled is reported.
-
-    ``threads`` (a whole number, or None for every core) follows the parent chains of chunks of voxels on that
-    many threads; chains only read the forest and the roots, so the result is the same.
     """
     flat_roots = roots_labels.reshape(-1)
     parent = forest.reshape(-1)
@@ -114,9 +110,10 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     # small whatever share of the space is deep (over a third on real scenes).
     top = int(opening.max()) + 1  # a chain is at most that long
     solid_flat = solid.reshape(-1)
-    parts = [slice(a, min(a + _CHUNK, definition.size)) for a in range(0, definition.size, _CHUNK)]
-    run([lambda s=s: _follow_chains(definition, parent, flat_roots, solid_flat, s, top) for s in parts],
-        resolve_threads(threads))
+    # (One thread: temporaries freed in a worker thread's heap stay resident, and this
+    # part takes a few percent of the analysis.)
+    for lo in range(0, definition.size, _CHUNK):
+        _follow_chains(definition, parent, flat_roots, solid_flat, slice(lo, lo + _CHUNK), top)
     definition = definition.reshape(forest.shape)
     labels, moved, parts = _connect(definition, roots_labels, opening)
     return ForestLabeling(labels=labels, definition_labels=definition,
@@ -158,28 +155,14 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
     scatter_on_roots(comp_label, roots_labels, comp, roots_labels)
     detached = comp_label == 0
     detached[0] = False
-    dmask = detached[comp]
+    cf = comp.reshape(-1)
+    moved_at = np.flatnonzero(detached[comp])  # the voxels of detached parts (few)
     parts = int(detached.sum())
-    moved = int(dmask.sum())
+    moved = int(moved_at.size)
     # Root opening of each label, for tie-breaking.
     root_open = np.zeros(nlab + 1, np.int64)
     scatter_on_roots(root_open, roots_labels, roots_labels, opening)
-    # Faces between components, where at least one side is detached.
-    pairs = []
-    for axis in range(3):
-        lo_s = tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))
-        hi_s = tuple(slice(1, None) if a == axis else slice(None) for a in range(3))
-        lo, hi = comp[lo_s], comp[hi_s]
-        m = dmask[lo_s] | dmask[hi_s]
-        m &= lo != hi
-        m &= lo > 0
-        m &= hi > 0
-        pairs.append(np.stack([lo[m], hi[m]], 1))
-        del lo, hi, m  # views of comp: they would keep it alive
-    pairs = np.concatenate(pairs)
-    pairs = np.concatenate([pairs, pairs[:, ::-1]])  # both directions
-    pairs = pairs[detached[pairs[:, 0]]]  # (detached part, neighbour component)
-    src, dst = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    src, dst = _faces_of(cf, comp.shape, moved_at)  # (detached part, neighbour component) per face
     target = np.arange(ncomp + 1)
     settled = ~detached
     while True:
@@ -202,11 +185,33 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
         target[s[first]] = home[first]
         settled[s[first]] = True
     final = comp_label[_resolve(target, np.arange(ncomp + 1))]
-    moved_to = final[comp[dmask]]
-    del comp  # before the copy: the peak of the whole analysis can be here
+    moved_to = final[cf[moved_at]]
+    del comp, cf  # before the copy: the peak of the whole analysis can be here
     out = labels.copy()
-    out[dmask] = moved_to
+    out.reshape(-1)[moved_at] = moved_to
     return out, moved, parts
+
+
+def _faces_of(cf: np.ndarray, shape, at: np.ndarray):
+    """Component pairs ``(cf[v], cf[u])`` over the 2-faces between each voxel ``v`` of ``at``
+    and its 6-neighbours ``u`` in another component of E (cf = 0 on S); int64 arrays.
+
+    A face between two voxels of ``at`` gives a pair in each direction.
+    """
+    coords = np.unravel_index(at, shape)
+    strides = (shape[1] * shape[2], shape[2], 1)
+    src, dst = [], []
+    for axis in range(3):
+        for step in (-1, 1):
+            c = coords[axis] + step
+            ok = (c >= 0) & (c < shape[axis])
+            v = at[ok]
+            u = v + step * strides[axis]
+            a, b = cf[v], cf[u]
+            keep = (a != b) & (b > 0)
+            src.append(a[keep])
+            dst.append(b[keep])
+    return np.concatenate(src).astype(np.int64), np.concatenate(dst).astype(np.int64)
 
 
 def _resolve(target: np.ndarray, c: np.ndarray) -> np.ndarray:

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import queue
 from dataclasses import dataclass
 
 import numpy as np
 
-from .parallel import MIN_SLAB, contiguous, resolve_threads, run, slabs
+from .parallel import contiguous, resolve_threads, run, slabs
 
+# Lines per thread at least (fewer and a thread costs more than it saves); the tests lower
+# it, and _SLAB, to split even tiny grids.
+_MIN_LINES = 4096
 _POS_BITS = 16  # a key is (radius << 16) | position along the swept axis
 _POS_MASK = (1 << _POS_BITS) - 1
 
@@ -98,7 +102,7 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
     rad = contiguous(np.moveaxis(dist, 2, 0), threads, np.int16)
     src = {}
     for axis, nxt in ((2, 1), (1, 0), (0, None)):
-        out_r, src[axis] = _dilate_axis(rad, rmax, threads)
+        out_r, src[axis] = _dilate_axis(rad, rmax, threads, overwrite=True)
         if nxt is None:
             rad = out_r
             break
@@ -118,24 +122,26 @@ def _key_dtype(n: int, rmax: int):
     return bits, (np.uint16 if top < 2**16 else np.uint32)
 
 
-def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1):
+def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, overwrite: bool = False):
     """One separable pass along axis 0 of ``rad`` (int16, C-contiguous).
 
     Returns the radius of the largest ball covering each voxel along that axis (int16)
     and the position along the axis of the voxel that holds it (uint16), same layout.
     A key ``(radius << bits) | position`` orders balls by radius, then by position.
-    Each thread takes a slab of the lines (columns of the (n, P) view).
+    Each thread takes a slab of the lines (columns of the (n, P) view). With
+    ``overwrite`` the radii are written over ``rad`` (2 bytes a voxel less at the peak).
     """
     n = rad.shape[0]
     r2 = rad.reshape(n, -1)
     bits, kdt = _key_dtype(n, rmax)
-    out_r = np.empty(r2.shape, np.int16)
+    # The last sweep of the pass writes plane i once the input is no longer read.
+    out_r = r2 if overwrite else np.empty(r2.shape, np.int16)
     out_src = np.empty(r2.shape, np.int16)
     # The scratch of every slab is made here, in the calling thread: arrays that worker
     # threads allocate and free would stay in their own heaps and add to the peak.
     scratch = (np.empty(r2.shape, kdt), np.empty(r2.shape, kdt), np.empty(r2.shape, bool),
                np.empty(r2.shape, bool), np.empty(r2.shape, kdt))
-    parts = slabs(r2.shape[1], threads, MIN_SLAB // 4)
+    parts = slabs(r2.shape[1], threads, _MIN_LINES)
     run([lambda s=s: _dilate_lines(r2[:, s], bits, kdt, out_r[:, s], out_src[:, s],
                                    [a[:, s] for a in scratch]) for s in parts], threads)
     return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
@@ -284,37 +290,53 @@ def _centres(src: dict, opening: np.ndarray, dist: np.ndarray, threads: int = 1)
     n0, n1, n2 = opening.shape
     idx = np.int32 if opening.size < 2**31 else np.int64
     forest = np.empty(opening.shape, idx)
+    if not forest.size:
+        return forest
     flat = [src[a].reshape(-1) for a in (0, 1, 2)]
-    # Slabs of about _SLAB voxels: temporaries of a few MB, whichever thread frees them.
-    parts = slabs(n0, max(threads, -(-opening.size // _SLAB)))
-    run([lambda s=s: _centres_slab(flat, opening, dist, forest, s, idx) for s in parts], threads)
+    # Slabs of about _SLAB voxels: small temporaries, and all of them made here, in the
+    # calling thread, one set per worker (a worker thread's heap would keep what it frees).
+    per = max(1, min(n0, _SLAB // (n1 * n2)))
+    parts = [slice(a, min(a + per, n0)) for a in range(0, n0, per)]
+    size = per * n1 * n2
+    spare = queue.SimpleQueue()
+    for _ in range(min(threads, len(parts))):
+        spare.put((np.empty(size, idx), np.empty(size, np.uint16), np.empty(size, np.uint16),
+                   np.empty(size, bool)))
+    ramp = np.arange(size, dtype=idx)
+    offsets = (np.arange(n1, dtype=idx).reshape(n1, 1) * (n0 * n2) + np.arange(n2, dtype=idx),
+               np.arange(n2, dtype=idx) * (n0 * n1))
+
+    def task(s):
+        scratch = spare.get()
+        _centres_slab(flat, opening, dist, forest, s, offsets, ramp, scratch)
+        spare.put(scratch)
+
+    run([lambda s=s: task(s) for s in parts], threads)
     return forest
 
 
-def _centres_slab(flat, opening, dist, forest, s: slice, idx) -> None:
-    """:func:`_centres` on the x planes ``s``."""
+def _centres_slab(flat, opening, dist, forest, s: slice, offsets, ramp, scratch) -> None:
+    """:func:`_centres` on the x planes ``s``; ``scratch`` holds a slab's temporaries."""
     n0, n1, n2 = opening.shape
-    i0 = np.arange(s.start, s.stop, dtype=idx).reshape(-1, 1, 1)
-    i1 = np.arange(n1, dtype=idx).reshape(1, n1, 1)
-    i2 = np.arange(n2, dtype=idx).reshape(1, 1, n2)
+    m = (s.stop - s.start) * n1 * n2
+    shape = (s.stop - s.start, n1, n2)
+    tmp, c1, c2, root = (a[:m].reshape(shape) for a in scratch)
     out = forest[s]
     c0 = flat[0].reshape(opening.shape)[s]  # natural layout (the pass along x had x first)
     # c1 = src1[x1, c0, x2]
-    np.multiply(c0, n2, out=out, dtype=idx, casting="unsafe")
-    out += i1 * (n0 * n2) + i2
-    c1 = flat[1][out]
+    np.multiply(c0, n2, out=out, dtype=out.dtype, casting="unsafe")
+    out += offsets[0]
+    np.take(flat[1], out, out=c1, mode="clip")
     # c2 = src2[x2, c0, c1]
-    np.multiply(c0, n1, out=out, dtype=idx, casting="unsafe")
+    np.multiply(c0, n1, out=out, dtype=out.dtype, casting="unsafe")
     out += c1
-    out += i2 * (n0 * n1)
-    c2 = flat[2][out]
+    out += offsets[1]
+    np.take(flat[2], out, out=c2, mode="clip")
     # flat index (c0 * n1 + c1) * n2 + c2
-    np.multiply(c0, n1, out=out, dtype=idx, casting="unsafe")
+    np.multiply(c0, n1, out=out, dtype=out.dtype, casting="unsafe")
     out += c1
-    del c1
     out *= n2
     out += c2
-    del c2
-    root = opening[s] == dist[s]  # includes S, where both are 0
-    own = (i0 * n1 + i1) * n2 + i2
-    np.copyto(out, own, where=root)
+    np.equal(opening[s], dist[s], out=root)  # roots, and S, where both are 0, are their own parents
+    np.add(ramp[:m].reshape(shape), s.start * n1 * n2, out=tmp)
+    np.copyto(out, tmp, where=root)

@@ -8,6 +8,7 @@ result is the same, bit for bit, for any thread count.
 from __future__ import annotations
 
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -66,9 +67,21 @@ def run(tasks, threads: int) -> list:
     tasks = list(tasks)
     if threads <= 1 or len(tasks) <= 1:
         return [t() for t in tasks]
-    with ThreadPoolExecutor(max_workers=min(threads, len(tasks))) as pool:
-        futures = [pool.submit(t) for t in tasks]
-        return [f.result() for f in futures]
+    futures = [_pool(min(threads, len(tasks))).submit(t) for t in tasks]
+    return [f.result() for f in futures]
+
+
+_POOLS: dict = {}
+_POOLS_LOCK = threading.Lock()
+
+
+def _pool(workers: int) -> ThreadPoolExecutor:
+    """One pool per worker count, kept for the life of the process: starting threads again
+    for every sweep would cost time, and each new thread's heap would hold memory."""
+    with _POOLS_LOCK:
+        if workers not in _POOLS:
+            _POOLS[workers] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="openportals")
+        return _POOLS[workers]
 
 
 def copy_into(dst: np.ndarray, src: np.ndarray, threads: int) -> np.ndarray:

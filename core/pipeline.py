@@ -87,7 +87,7 @@ def analyze(solid, border: str = "empty", *, max_bytes=None, threads=None) -> An
         allocated, with the bytes it needs and the largest resolution that fits. None:
         :func:`core.budget.default_analysis_max_bytes`, a share of the available memory.
     threads : int or None
-        Threads for the distance, opening and labeling sweeps; None uses every core. The
+        Threads for the distance and opening sweeps; None uses every core. The
         result is the same for any count.
 
     Returns
@@ -107,23 +107,28 @@ def analyze(solid, border: str = "empty", *, max_bytes=None, threads=None) -> An
     border = check_border(border)
     threads = resolve_threads(threads)
     if np.ndim(solid) == 3:  # before as_solid, which may copy; it refuses other ranks
-        budget.check_analysis(np.shape(solid), max_bytes)
+        budget.check_analysis(np.shape(solid), max_bytes, threads)
     solid = as_solid(solid)
     times = {}
     t = time.perf_counter()
     dist = chessboard_distance(solid, border=border, threads=threads)
+    budget.release_free_memory()
     times["distance"] = time.perf_counter() - t
 
     t = time.perf_counter()
     of = opening_forest(dist, threads=threads)
+    budget.release_free_memory()
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()
     roots = forest_roots(of.opening, dist)
     rr = region_roots(of.opening, roots)
-    fl = forest_labeling(of.forest, rr, solid, of.opening, threads=threads)
+    del roots
+    budget.release_free_memory()
+    fl = forest_labeling(of.forest, rr, solid, of.opening)
     labels, moved, parts = fl.labels, fl.reassigned_voxels, fl.detached_parts
     del fl  # its definition_labels would stay alive through the portals (4 bytes a voxel)
+    budget.release_free_memory()
     times["labels"] = time.perf_counter() - t
 
     t = time.perf_counter()

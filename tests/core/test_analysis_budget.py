@@ -1,0 +1,128 @@
+"""core.analyze(max_bytes=...): refused before allocating, in words; and core.budget bounds the
+peak that a real scene's analysis reaches (measured in a fresh process)."""
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import core
+from core import budget
+from scenes import scene_path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _refusal(shape, max_bytes, threads=1):
+    huge = np.broadcast_to(np.array(False), shape)  # a grid that holds no memory
+    with pytest.raises(ValueError) as err:
+        core.analyze(huge, max_bytes=max_bytes, threads=threads)
+    return str(err.value)
+
+
+def test_a_grid_over_max_bytes_is_refused_before_anything_is_allocated():
+    shape = (2000, 1400, 1000)  # 2.8 G voxels: a copy alone would take 2.8 GB
+    t = time.perf_counter()
+    msg = _refusal(shape, 4 * 10**9)
+    assert time.perf_counter() - t < 1.0
+    assert budget.format_bytes(budget.analysis_bytes(shape)) in msg
+    assert "max_bytes = 4.0 GB" in msg and "2000 x 1400 x 1000" in msg
+    fits = int(msg.split("fits has ")[1].split()[0])
+    # the largest resolution of the same proportions that fits, and not one voxel less
+    ok = budget.grid_shape(shape, max(shape) / fits)
+    over = budget.grid_shape(shape, max(shape) / (fits + 1))
+    assert budget.analysis_bytes(ok) <= 4 * 10**9 < budget.analysis_bytes(over)
+    assert f"({' x '.join(map(str, ok))})" in msg
+    core.analyze(np.pad(np.zeros((2, 2, 2), bool), 1, constant_values=True), max_bytes=budget.analysis_bytes((4, 4, 4)),
+                 threads=1)
+
+
+def test_the_refusal_counts_the_threads():
+    shape = (64, 64, 64)
+    need1, need4 = budget.analysis_bytes(shape, 1), budget.analysis_bytes(shape, 4)
+    assert need4 > need1
+    solid = np.zeros(shape, bool)
+    solid[0] = True
+    core.analyze(solid, max_bytes=need1, threads=1)
+    assert "needs about" in _refusal(shape, need1, threads=4)
+
+
+def test_not_even_one_voxel_fits():
+    assert "not even a one-voxel grid fits" in _refusal((10, 10, 10), 1000)
+
+
+@pytest.mark.parametrize("bad", [0, -5, "1 GB", True, float("nan")])
+def test_a_bad_max_bytes_is_refused_in_words(bad):
+    with pytest.raises(ValueError, match="max_bytes must be a positive number of bytes"):
+        core.analyze(np.ones((2, 2, 2), bool), max_bytes=bad)
+
+
+def test_the_default_is_a_share_of_the_available_memory(monkeypatch):
+    monkeypatch.setattr(budget, "available_bytes", lambda: 40 * 10**6)
+    assert budget.default_analysis_max_bytes() == int(40 * 10**6 * budget.AVAILABLE_SHARE)
+    msg = _refusal((200, 200, 200), None)
+    assert "the memory budget = 30.0 MB (75% of the memory available now)" in msg
+    monkeypatch.setattr(budget, "available_bytes", lambda: None)  # no /proc/meminfo
+    assert budget.default_analysis_max_bytes() == budget.DEFAULT_MAX_BYTES
+
+
+@pytest.mark.skipif(not Path("/proc/meminfo").exists(), reason="no /proc/meminfo on this system")
+def test_available_memory_is_read_from_proc_meminfo():
+    info = dict(line.split(":", 1) for line in Path("/proc/meminfo").read_text().splitlines())
+    total = int(info["MemTotal"].split()[0]) * 1024
+    avail = budget.available_bytes()
+    assert 0 < avail <= total
+
+
+# ---- the budget bounds the measured peak of a real scene ---------------------------------
+
+CHILD = textwrap.dedent("""
+    import gc, json, sys
+    sys.path[:0] = [{root!r}, {tests!r}]
+    import core
+    from core.obj import read_obj
+    v, t, _ = read_obj({path!r})
+    solid = core.voxelize(v, t, resolution={res}).solid
+    del v, t
+    def status(field):
+        for line in open("/proc/self/status"):
+            if line.startswith(field + ":"):
+                return int(line.split()[1]) * 1024
+    gc.collect()
+    open("/proc/self/clear_refs", "w").write("5")  # the peak from here on
+    base = status("VmRSS")
+    res = core.analyze(solid, threads={threads})
+    print(json.dumps({{"shape": solid.shape, "peak": status("VmHWM") - base,
+                      "regions": res.stats["regions"]}}))
+""")
+
+
+def _measured_peak(path, res, threads):
+    code = CHILD.format(root=str(ROOT), tests=str(ROOT / "tests" / "core"), path=str(path), res=res,
+                        threads=threads)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.skipif(not Path("/proc/self/clear_refs").exists(), reason="needs Linux /proc to measure the peak")
+@pytest.mark.parametrize("name", ["oa_rpg3dm2", "sponza_crytek_lowpoly"])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_the_budget_bounds_the_peak_of_a_real_scene(name, threads):
+    """A mid-size grid (resolution 192, 1.9-3.8 M voxels) of a real scene with hundreds of regions:
+    the peak resident set of the analysis stays within core.budget, and the budget is not so
+    loose that it would refuse grids that fit."""
+    path = scene_path(name)
+    if path is None:
+        pytest.skip(f"the shared scene {name} is not there (../shared/scenes beside the checkout)")
+    got = _measured_peak(path, 192, threads)
+    need = budget.analysis_bytes(got["shape"], threads)
+    assert got["regions"] > 100
+    assert got["peak"] <= need, (got, need)
+    assert got["peak"] >= 0.6 * need, (got, need)
+    assert math.prod(got["shape"]) > 1_500_000
