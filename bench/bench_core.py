@@ -1,6 +1,6 @@
 """Benchmark of the core on core.synthetic.two_rooms, against peers measured in the same run.
 
-    python bench/bench_core.py [--sizes 128 256 384] [--peers cpp scipy porespy]
+    python bench/bench_core.py [--sizes 128 256 384] [--peers cpp scipy porespy] [--threads N]
 
 For each size n (grid n x n x n, nothing outside the grid is scene) every measurement
 runs in a fresh subprocess:
@@ -13,6 +13,10 @@ runs in a fresh subprocess:
   Algorithms 1-2 and a two-pass chessboard chamfer distance, single thread. Its peak is
   the whole process's maximum resident set (getrusage of the child), grid included.
   Its D and Ω must equal the core's; how its forest differs is reported.
+- cpp_omp (with cpp): the same source built with ``-fopenmp`` (bench/_build/reference_omp),
+  on every core: the lines of Algorithm 1 in parallel, D by plane sweeps (the chamfer's
+  raster order is sequential). Its D and Ω must equal the core's too.
+- The core runs with ``threads`` = --threads (default: every core, as core.analyze does).
 - scipy: ``scipy.ndimage.distance_transform_cdt(metric="chessboard")`` (the distance stage only).
 - porespy: ``porespy.filters.local_thickness(method="dt")`` on the empty space
   (Euclidean, not the same metric; the same job as Ω, just timed).
@@ -71,17 +75,18 @@ def _load_grid(path: Path, shape):
     return np.fromfile(path, np.uint8).reshape(shape).astype(bool)
 
 
-def child(kind: str, grid: Path, shape, work: Path) -> dict:
+def child(kind: str, grid: Path, shape, work: Path, threads=None) -> dict:
     sys.path.insert(0, str(ROOT))
     solid = _load_grid(grid, shape)
     if kind == "core":
         import core
         base = _reset_peak()
         cpu = _cpu()
-        res = core.analyze(solid, border="empty")
+        res = core.analyze(solid, border="empty", threads=threads)
         cpu = _cpu() - cpu
         peak = _status_kb("VmHWM") * 1024
         out = {"seconds": res.stats["seconds"], "cpu_seconds": cpu, "peak_bytes": peak - base,
+               "threads": res.stats["threads"],
                "regions": res.stats["regions"], "portals": res.stats["portals"],
                "reassigned_voxels": res.stats["reassigned_voxels"],
                "detached_parts": res.stats["detached_parts"]}
@@ -112,9 +117,9 @@ def child(kind: str, grid: Path, shape, work: Path) -> dict:
     raise ValueError(kind)
 
 
-def run_child(kind, grid, shape, work) -> dict:
+def run_child(kind, grid, shape, work, threads=None) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", kind, "--grid", str(grid),
-           "--shape", *map(str, shape), "--work", str(work)]
+           "--shape", *map(str, shape), "--work", str(work)] + (["--threads", str(threads)] if threads else [])
     env = dict(os.environ, **SINGLE_THREAD)
     p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if p.returncode != 0:
@@ -124,25 +129,32 @@ def run_child(kind, grid, shape, work) -> dict:
 
 # ---- the C++ yardstick -------------------------------------------------------------------
 
-def build_reference() -> Path | None:
+def build_reference(openmp: bool = False) -> Path | None:
+    """The single-thread build, or (``openmp``) the OpenMP one; None without g++ (or OpenMP)."""
     src = ROOT / "bench" / "reference.cpp"
-    exe = BUILD / "reference"
+    exe = BUILD / ("reference_omp" if openmp else "reference")
     BUILD.mkdir(parents=True, exist_ok=True)
     if exe.exists() and exe.stat().st_mtime >= src.stat().st_mtime:
         return exe
     cxx = shutil.which("g++")
     if cxx is None:
         return None
-    subprocess.run([cxx, "-O2", "-std=c++17", "-o", str(exe), str(src)], check=True)
+    flags = ["-fopenmp"] if openmp else []
+    p = subprocess.run([cxx, "-O2", "-std=c++17", *flags, "-o", str(exe), str(src)], capture_output=True, text=True)
+    if p.returncode != 0:
+        if openmp:  # a compiler without OpenMP: the peer is reported missing
+            return None
+        raise RuntimeError(p.stderr)
     return exe
 
 
-def run_reference_measured(exe, grid, shape, work, trees=False) -> dict:
+def run_reference_measured(exe, grid, shape, work, trees=False, threads=1) -> dict:
     """Run the yardstick; return its timings and its own peak resident set (os.wait4)."""
     cmd = [str(exe), *map(str, shape), str(grid), str(work)] + (["--trees"] if trees else [])
     out_path = work / ("cpp_trees.json" if trees else "cpp.json")
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     with open(out_path, "w") as fout:
-        p = subprocess.Popen(cmd, stdout=fout, stderr=subprocess.PIPE)
+        p = subprocess.Popen(cmd, stdout=fout, stderr=subprocess.PIPE, env=env)
         _, status, usage = os.wait4(p.pid, 0)
         p.returncode = os.waitstatus_to_exitcode(status)
     if p.returncode != 0:
@@ -240,7 +252,7 @@ def _best(runs, total):
     return best
 
 
-def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
+def bench_size(n, peers, exe, seed=0, repeat=1, threads=None, exe_omp=None) -> dict:
     sys.path.insert(0, str(ROOT))
     from core.synthetic import two_rooms
     solid = two_rooms(n, seed=seed, height=n)  # n³, as the issue asks
@@ -251,7 +263,7 @@ def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
     solid.astype(np.uint8).tofile(grid)
     row = {"n": n, "shape": list(shape), "voxels": int(solid.size), "empty_voxels": int((~solid).sum())}
     print(f"[{n}] core ...", flush=True)
-    row["core"] = _best([run_child("core", grid, shape, work) for _ in range(repeat)],
+    row["core"] = _best([run_child("core", grid, shape, work, threads) for _ in range(repeat)],
                         lambda r: sum(r["seconds"].values()))
     if "cpp" in peers:
         if exe is None:
@@ -270,6 +282,13 @@ def bench_size(n, peers, exe, seed=0, repeat=1) -> dict:
                 row["cpp"]["trees"]["python_check"] = disconnected_trees(pf, solid)
                 row["core"]["trees"] = dict(zip(("disconnected_trees", "roots"), disconnected_trees(cf, solid)))
                 row["cpp"]["labels_from_paper_forest"] = _labels_from(pf, work, solid)
+        if exe_omp is not None:
+            print(f"[{n}] cpp_omp ...", flush=True)
+            row["cpp_omp"] = _best([run_reference_measured(exe_omp, grid, shape, work, threads=os.cpu_count())
+                                    for _ in range(repeat)], lambda r: r["distance"] + r["opening"])
+            if "error" not in row["cpp_omp"] and "error" not in row["core"]:
+                c = compare(work, solid, shape)
+                row["cpp_omp"].update({k: c[k] for k in ("distance_equal", "opening_equal")})
     for peer in ("scipy", "porespy"):
         if peer in peers:
             print(f"[{n}] {peer} ...", flush=True)
@@ -313,6 +332,10 @@ def summarize(rows) -> dict:
                 "n": ref["n"], "ratio": ref["core"]["cpu_seconds"] / (ref["cpp"]["distance_cpu"] + ref["cpp"]["opening_cpu"])}
         s["core_D_plus_opening_vs_cpp"] = {
             "n": ref["n"], "ratio": (ref["core"]["seconds"]["distance"] + ref["core"]["seconds"]["opening"]) / cpp}
+    if "error" not in ref.get("cpp_omp", {"error": 1}):
+        omp = ref["cpp_omp"]["distance"] + ref["cpp_omp"]["opening"]
+        s["core_total_vs_cpp_omp"] = {"n": ref["n"], "ratio": _total(ref["core"]) / omp,
+                                      "threads": ref["cpp_omp"].get("threads")}
     s["peak_bytes_per_voxel"] = {r["n"]: r["core"]["peak_bytes"] / r["voxels"] for r in ok}
     s["core_D_vs_scipy_cdt"] = {r["n"]: r["core"]["seconds"]["distance"] / r["scipy"]["seconds"]
                                 for r in ok if "seconds" in r.get("scipy", {})}
@@ -326,22 +349,27 @@ def _fmt(x, nd=3):
 def markdown(result) -> str:
     rows, s = result["rows"], result["summary"]
     L = ["| n | grid | voxels | core D | core Ω+forest | core labels | core portals | core total | "
-         "core peak B/voxel | C++ D | C++ Ω+forest | C++ peak B/voxel | scipy cdt | PoreSpy local_thickness |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "core peak B/voxel | C++ D | C++ Ω+forest | C++ peak B/voxel | OpenMP C++ D+Ω+forest | scipy cdt | "
+         "PoreSpy local_thickness |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         c, p = r["core"], r.get("cpp", {})
         sc, ps_ = r.get("scipy", {}), r.get("porespy", {})
         sec = c.get("seconds", {})
-        L.append("| {} | {} | {:,} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
+        om = r.get("cpp_omp", {})
+        L.append("| {} | {} | {:,} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
             r["n"], "×".join(map(str, r["shape"])), r["voxels"],
             _fmt(sec.get("distance")), _fmt(sec.get("opening")), _fmt(sec.get("labels")),
             _fmt(sec.get("portals")), _fmt(sum(sec.values()) if sec else None),
             _fmt(c["peak_bytes"] / r["voxels"], 1) if "peak_bytes" in c else "—",
             _fmt(p.get("distance")), _fmt(p.get("opening")),
             _fmt(p["peak_bytes"] / r["voxels"], 1) if "peak_bytes" in p else "—",
+            _fmt(om["distance"] + om["opening"]) if "distance" in om else "—",
             _fmt(sc.get("seconds")), _fmt(ps_.get("seconds"))))
     L.append("")
-    L.append("Times in seconds (wall clock, one thread each). Ratios:")
+    threads = sorted({r["core"].get("threads") for r in rows if "threads" in r["core"]})
+    L.append(f"Times in seconds (wall clock; the core on {threads or '?'} thread(s), the C++ on one, "
+             "the OpenMP C++ on every core). Ratios:")
     L.append("")
     if "core_total_vs_cpp" in s:
         L.append(f"- core D+Ω+forest+labels+portals vs C++ D+Ω+forest at {s['core_total_vs_cpp']['n']}³-class grid: "
@@ -360,6 +388,12 @@ def markdown(result) -> str:
                  f"(exponent {s['core_growth_cpu']['exponent']:.2f})"
                  + (f"; C++ ×{s['cpp_growth_cpu']['time_ratio']:.1f} (exponent {s['cpp_growth_cpu']['exponent']:.2f})"
                     if "cpp_growth_cpu" in s else ""))
+    if "core_total_vs_cpp_omp" in s:
+        o = s["core_total_vs_cpp_omp"]
+        L.append(f"- core total vs OpenMP C++ D+Ω+forest ({o['threads']} threads) at {o['n']}³: **{o['ratio']:.2f}×** "
+                 "(target ≤ 2×); OpenMP C++ D+Ω+forest per size: "
+                 + ", ".join(f"{r['n']}: {r['cpp_omp']['distance'] + r['cpp_omp']['opening']:.3f} s"
+                             for r in rows if "distance" in r.get("cpp_omp", {})))
     L.append("- CPU seconds of the whole analysis (core) / of D+Ω+forest (C++): "
              + ", ".join(f"{r['n']}: {r['core']['cpu_seconds']:.2f} / "
                          f"{r['cpp']['distance_cpu'] + r['cpp']['opening_cpu']:.2f}"
@@ -386,6 +420,7 @@ def main(argv=None):
                     help="runs of core and C++ per size, best kept (the largest size runs once)")
     ap.add_argument("--json", default=str(ROOT / "bench" / "results_core.json"))
     ap.add_argument("--md", default=str(ROOT / "docs" / "bench_core.md"))
+    ap.add_argument("--threads", type=int, default=None, help="core.analyze threads (default: every core)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--grid", help=argparse.SUPPRESS)
     ap.add_argument("--shape", type=int, nargs=3, help=argparse.SUPPRESS)
@@ -402,13 +437,15 @@ def main(argv=None):
         write_doc(Path(a.md), table, result)
         return
     if a.child:
-        print(json.dumps(child(a.child, Path(a.grid), tuple(a.shape), Path(a.work))))
+        print(json.dumps(child(a.child, Path(a.grid), tuple(a.shape), Path(a.work), a.threads)))
         return
     SIZES = sorted(a.sizes)
     exe = build_reference() if "cpp" in a.peers else None
+    exe_omp = build_reference(openmp=True) if "cpp" in a.peers else None
     t0 = time.time()
-    rows = [bench_size(n, a.peers, exe, repeat=a.repeat if n < max(SIZES) or len(SIZES) == 1 else 1)
-            for n in SIZES]
+    load_at_start = os.getloadavg()
+    rows = [bench_size(n, a.peers, exe, repeat=a.repeat if n < max(SIZES) or len(SIZES) == 1 else 1,
+                       threads=a.threads, exe_omp=exe_omp) for n in SIZES]
     import numpy
     versions = {"python": platform.python_version(), "numpy": numpy.__version__}
     from importlib import metadata
@@ -420,7 +457,7 @@ def main(argv=None):
     result = {
         "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
         "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-                    "loadavg_at_end": os.getloadavg()},
+                    "loadavg_at_start": load_at_start, "loadavg_at_end": os.getloadavg()},
         "versions": versions, "seconds_total": time.time() - t0,
         "rows": rows, "summary": summarize(rows),
     }
@@ -461,7 +498,8 @@ def write_doc(md: Path, table: str, result: dict) -> None:
         if "equals_core_distance" in sc:
             extra.append(f"- {r['n']}: scipy cdt == core D: {sc['equals_core_distance']}")
     block = (f"{start}\nMeasured {result['date_utc']} UTC on {result['machine']['cores']} cores "
-             f"(load average at the end {', '.join(f'{x:.1f}' for x in result['machine']['loadavg_at_end'])}; "
+             f"(load average at the start {', '.join(f'{x:.1f}' for x in result['machine'].get('loadavg_at_start', ()))}, "
+             f"at the end {', '.join(f'{x:.1f}' for x in result['machine']['loadavg_at_end'])}; "
              f"the machine was shared), versions {result['versions']}.\n\n{table}\n\n" + "\n".join(extra) + f"\n{end}")
     text = md.read_text() if md.exists() else f"# Core benchmark\n\n{start}\n{end}\n"
     if start in text and end in text:

@@ -1,4 +1,5 @@
-// A single-thread C++ yardstick for bench/bench_core.py; never shipped, never imported.
+// A C++ yardstick for bench/bench_core.py; never shipped, never imported. Built twice: single
+// thread (g++ -O2), and with OpenMP (g++ -O2 -fopenmp, threads from OMP_NUM_THREADS).
 //
 //   reference NX NY NZ GRID.raw OUTDIR [--trees]
 //
@@ -11,6 +12,11 @@
 // written as in the paper, its deque kept in a plain array (pushes only at the back, so one
 // line never needs more than N slots). With --trees it also counts the trees of the forest
 // whose voxels are not 6-connected.
+//
+// The OpenMP build runs the lines of each pass of Algorithm 1 on all threads (they are
+// independent, as the paper says). The chamfer's raster passes are not (each voxel reads the
+// row before it), so that build computes D by the core's six plane sweeps instead
+// (D[k] = min(D[k], min3x3(D[k-1]) + 1)), in groups on threads; the result is the same exact D.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -19,6 +25,9 @@
 #include <ctime>
 #include <string>
 #include <vector>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 using i64 = long long;
 using u16 = std::uint16_t;
@@ -28,6 +37,7 @@ static double now() {
 }
 
 // ---- distance: two raster passes over the 26-neighbourhood --------------------------------
+#ifndef _OPENMP
 // The grid is padded by one voxel of "far" on every side so that the inner loop needs no
 // bounds checks; each pass reads the 13 neighbours on its side of the raster order.
 static void chamfer(const std::vector<unsigned char>& solid, std::vector<u16>& D, int nx, int ny, int nz) {
@@ -77,6 +87,65 @@ static void chamfer(const std::vector<unsigned char>& solid, std::vector<u16>& D
             for (int z = 0; z < nz; ++z) D[((i64)x * ny + y) * nz + z] = P[(x + 1) * px + (y + 1) * py + z + 1];
 }
 
+#endif
+
+#ifdef _OPENMP
+// ---- distance, OpenMP build: the six half-sweeps of the core, in groups on threads ------
+// The sweep along axis a (stride sa, length na) relaxes plane k from plane k - step through
+// its 3x3 neighbourhood in the two other axes (strides sb, sc; lengths nb, nc). Each of the
+// six half-sweeps finds the distance to the scene voxels in one cone of directions, so groups
+// of them run on their own copy of the map, each on one thread, with no barrier per plane
+// (on a shared machine a barrier per plane waits for descheduled threads); the copies are
+// then combined by their minimum, which is the exact D.
+static void sweep(std::vector<u16>& D, i64 sa, int na, i64 sb, int nb, i64 sc, int nc, int step) {
+    int first = step > 0 ? 1 : na - 2;
+    for (int k = first; k >= 0 && k < na; k += step) {
+        const u16* prev = &D[(i64)(k - step) * sa];
+        u16* cur = &D[(i64)k * sa];
+        for (int b = 0; b < nb; ++b) {
+            int b0 = b > 0 ? b - 1 : b, b1 = b < nb - 1 ? b + 1 : b;
+            for (int c = 0; c < nc; ++c) {
+                int c0 = c > 0 ? c - 1 : c, c1 = c < nc - 1 ? c + 1 : c;
+                u16 m = 65535;
+                for (int bb = b0; bb <= b1; ++bb)
+                    for (int cc = c0; cc <= c1; ++cc) {
+                        u16 v = prev[bb * sb + cc * sc];
+                        if (v < m) m = v;
+                    }
+                u16& x = cur[b * sb + c * sc];
+                if (m + 1 < x) x = (u16)(m + 1);
+            }
+        }
+    }
+}
+
+static void plane_sweeps(const std::vector<unsigned char>& solid, std::vector<u16>& D, int nx, int ny, int nz) {
+    const u16 FAR = 65534;
+    const i64 sx = (i64)ny * nz, sy = nz, n = (i64)D.size();
+    for (i64 v = 0; v < n; ++v) D[v] = solid[v] ? 0 : FAR;
+    int groups = 1;
+#ifdef _OPENMP
+    groups = omp_get_max_threads() < 6 ? omp_get_max_threads() : 6;
+#endif
+    std::vector<std::vector<u16>> copies(groups - 1, D);
+#pragma omp parallel for schedule(static, 1) num_threads(groups)
+    for (int g = 0; g < groups; ++g) {
+        std::vector<u16>& m = g == 0 ? D : copies[g - 1];
+        for (int u = g; u < 6; u += groups) {  // half-sweep u: axis u % 3, forward for u < 3
+            int axis = u % 3, step = u < 3 ? 1 : -1;
+            if (axis == 0 && nx > 1) sweep(m, sx, nx, sy, ny, 1, nz, step);
+            if (axis == 1 && ny > 1) sweep(m, sy, ny, sx, nx, 1, nz, step);
+            if (axis == 2 && nz > 1) sweep(m, 1, nz, sx, nx, sy, ny, step);
+        }
+    }
+#pragma omp parallel for schedule(static)
+    for (i64 v = 0; v < n; ++v)
+        for (auto& c : copies)
+            if (c[v] < D[v]) D[v] = c[v];
+}
+
+#endif
+
 // ---- Algorithm 2 -------------------------------------------------------------------------
 struct Ball {
     int index;
@@ -117,29 +186,37 @@ static void dilate_line(u16* R, i64* C, int N, int step, std::vector<Ball>& q) {
 // ---- Algorithm 1 -------------------------------------------------------------------------
 static void opening_forest(std::vector<u16>& R, std::vector<i64>& C, int nx, int ny, int nz) {
     const i64 sy = nz, sx = (i64)ny * nz;
+#pragma omp parallel for schedule(static)
     for (i64 v = 0; v < (i64)C.size(); ++v) C[v] = v;
     int nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
-    std::vector<Ball> q(nmax);
-    std::vector<u16> lr(nmax);
-    std::vector<i64> lc(nmax);
-    // Lines along x and y are strided; each is copied into a contiguous buffer, dilated
-    // forward then backward, and copied back. Lines along z are contiguous already.
-    auto strided = [&](i64 base, i64 stride, int n) {
-        for (int i = 0; i < n; ++i) { lr[i] = R[base + i * stride]; lc[i] = C[base + i * stride]; }
-        dilate_line(lr.data(), lc.data(), n, 1, q);
-        dilate_line(lr.data() + (n - 1), lc.data() + (n - 1), n, -1, q);
-        for (int i = 0; i < n; ++i) { R[base + i * stride] = lr[i]; C[base + i * stride] = lc[i]; }
-    };
-    for (int y = 0; y < ny; ++y)
-        for (int z = 0; z < nz; ++z) strided(y * sy + z, sx, nx);
-    for (int x = 0; x < nx; ++x)
-        for (int z = 0; z < nz; ++z) strided(x * sx + z, sy, ny);
-    for (int x = 0; x < nx; ++x)
-        for (int y = 0; y < ny; ++y) {
-            i64 base = x * sx + y * sy;
-            dilate_line(&R[base], &C[base], nz, 1, q);
-            dilate_line(&R[base + nz - 1], &C[base + nz - 1], nz, -1, q);
-        }
+#pragma omp parallel
+    {
+        // Per thread: the deque and the line buffers.
+        std::vector<Ball> q(nmax);
+        std::vector<u16> lr(nmax);
+        std::vector<i64> lc(nmax);
+        // Lines along x and y are strided; each is copied into a contiguous buffer, dilated
+        // forward then backward, and copied back. Lines along z are contiguous already.
+        auto strided = [&](i64 base, i64 stride, int n) {
+            for (int i = 0; i < n; ++i) { lr[i] = R[base + i * stride]; lc[i] = C[base + i * stride]; }
+            dilate_line(lr.data(), lc.data(), n, 1, q);
+            dilate_line(lr.data() + (n - 1), lc.data() + (n - 1), n, -1, q);
+            for (int i = 0; i < n; ++i) { R[base + i * stride] = lr[i]; C[base + i * stride] = lc[i]; }
+        };
+#pragma omp for collapse(2) schedule(static)
+        for (int y = 0; y < ny; ++y)
+            for (int z = 0; z < nz; ++z) strided(y * sy + z, sx, nx);
+#pragma omp for collapse(2) schedule(static)
+        for (int x = 0; x < nx; ++x)
+            for (int z = 0; z < nz; ++z) strided(x * sx + z, sy, ny);
+#pragma omp for collapse(2) schedule(static)
+        for (int x = 0; x < nx; ++x)
+            for (int y = 0; y < ny; ++y) {
+                i64 base = x * sx + y * sy;
+                dilate_line(&R[base], &C[base], nz, 1, q);
+                dilate_line(&R[base + nz - 1], &C[base + nz - 1], nz, -1, q);
+            }
+    }
 }
 
 // ---- trees that are not 6-connected ------------------------------------------------------
@@ -215,7 +292,13 @@ int main(int argc, char** argv) {
     std::vector<u16> D(n);
     double t0 = now();
     std::clock_t c0 = std::clock();
+#ifdef _OPENMP
+    plane_sweeps(solid, D, nx, ny, nz);
+    const int threads = omp_get_max_threads();
+#else
     chamfer(solid, D, nx, ny, nz);
+    const int threads = 1;
+#endif
     double t1 = now();
     std::clock_t c1 = std::clock();
     std::vector<u16> R(D);
@@ -227,8 +310,9 @@ int main(int argc, char** argv) {
     write_raw(out + "/D.raw", D);
     write_raw(out + "/O.raw", R);
     write_raw(out + "/F.raw", C);
-    std::printf("{\"distance\": %.6f, \"opening\": %.6f, \"distance_cpu\": %.6f, \"opening_cpu\": %.6f",
-                t1 - t0, t2 - t1, double(c1 - c0) / CLOCKS_PER_SEC, double(c2 - c1) / CLOCKS_PER_SEC);
+    std::printf("{\"distance\": %.6f, \"opening\": %.6f, \"distance_cpu\": %.6f, \"opening_cpu\": %.6f, "
+                "\"threads\": %d",
+                t1 - t0, t2 - t1, double(c1 - c0) / CLOCKS_PER_SEC, double(c2 - c1) / CLOCKS_PER_SEC, threads);
     if (trees) {
         i64 roots, disc, extra;
         count_trees(solid, C, nx, ny, nz, roots, disc, extra);
