@@ -92,29 +92,43 @@ static void chamfer(const std::vector<unsigned char>& solid, std::vector<u16>& D
 #ifdef _OPENMP
 // ---- distance, OpenMP build: the six half-sweeps of the core, in groups on threads ------
 // The sweep along axis a (stride sa, length na) relaxes plane k from plane k - step through
-// its 3x3 neighbourhood in the two other axes (strides sb, sc; lengths nb, nc). Each of the
+// its 3x3 neighbourhood in the two other axes (rows of stride sb, nb of them, each of nc
+// contiguous voxels). Each of the
 // six half-sweeps finds the distance to the scene voxels in one cone of directions, so groups
 // of them run on their own copy of the map, each on one thread, with no barrier per plane
 // (on a shared machine a barrier per plane waits for descheduled threads); the copies are
 // then combined by their minimum, which is the exact D.
-static void sweep(std::vector<u16>& D, i64 sa, int na, i64 sb, int nb, i64 sc, int nc, int step) {
+static void sweep(std::vector<u16>& D, i64 sa, int na, i64 sb, int nb, int nc, int step) {
+    // Planes have contiguous rows (the c axis); a 3x3 minimum is a minimum of three rows,
+    // then of three neighbours along the row, both loops the compiler vectorises.
+    std::vector<u16> rm(nc);
     int first = step > 0 ? 1 : na - 2;
     for (int k = first; k >= 0 && k < na; k += step) {
         const u16* prev = &D[(i64)(k - step) * sa];
         u16* cur = &D[(i64)k * sa];
         for (int b = 0; b < nb; ++b) {
-            int b0 = b > 0 ? b - 1 : b, b1 = b < nb - 1 ? b + 1 : b;
+            const u16* p0 = prev + (i64)(b > 0 ? b - 1 : b) * sb;
+            const u16* p1 = prev + (i64)b * sb;
+            const u16* p2 = prev + (i64)(b < nb - 1 ? b + 1 : b) * sb;
             for (int c = 0; c < nc; ++c) {
-                int c0 = c > 0 ? c - 1 : c, c1 = c < nc - 1 ? c + 1 : c;
-                u16 m = 65535;
-                for (int bb = b0; bb <= b1; ++bb)
-                    for (int cc = c0; cc <= c1; ++cc) {
-                        u16 v = prev[bb * sb + cc * sc];
-                        if (v < m) m = v;
-                    }
-                u16& x = cur[b * sb + c * sc];
-                if (m + 1 < x) x = (u16)(m + 1);
+                u16 m = p0[c] < p1[c] ? p0[c] : p1[c];
+                rm[c] = m < p2[c] ? m : p2[c];
             }
+            u16* x = cur + (i64)b * sb;
+            if (nc == 1) {
+                if (rm[0] + 1 < x[0]) x[0] = (u16)(rm[0] + 1);
+                continue;
+            }
+            for (int c = 1; c < nc - 1; ++c) {
+                u16 m = rm[c - 1] < rm[c] ? rm[c - 1] : rm[c];
+                m = m < rm[c + 1] ? m : rm[c + 1];
+                m = (u16)(m + 1);
+                x[c] = m < x[c] ? m : x[c];
+            }
+            u16 m0 = (u16)((rm[0] < rm[1] ? rm[0] : rm[1]) + 1);
+            u16 m1 = (u16)((rm[nc - 1] < rm[nc - 2] ? rm[nc - 1] : rm[nc - 2]) + 1);
+            if (m0 < x[0]) x[0] = m0;
+            if (m1 < x[nc - 1]) x[nc - 1] = m1;
         }
     }
 }
@@ -133,9 +147,18 @@ static void plane_sweeps(const std::vector<unsigned char>& solid, std::vector<u1
         std::vector<u16>& m = g == 0 ? D : copies[g - 1];
         for (int u = g; u < 6; u += groups) {  // half-sweep u: axis u % 3, forward for u < 3
             int axis = u % 3, step = u < 3 ? 1 : -1;
-            if (axis == 0 && nx > 1) sweep(m, sx, nx, sy, ny, 1, nz, step);
-            if (axis == 1 && ny > 1) sweep(m, sy, ny, sx, nx, 1, nz, step);
-            if (axis == 2 && nz > 1) sweep(m, 1, nz, sx, nx, sy, ny, step);
+            if (axis == 0 && nx > 1) sweep(m, sx, nx, sy, ny, nz, step);
+            if (axis == 1 && ny > 1) sweep(m, sy, ny, sx, nx, nz, step);
+            if (axis == 2 && nz > 1) {  // planes across z are strided badly: sweep a transposed copy
+                std::vector<u16> t(m.size());
+                for (int x = 0; x < nx; ++x)
+                    for (int y = 0; y < ny; ++y)
+                        for (int z = 0; z < nz; ++z) t[((i64)z * nx + x) * ny + y] = m[x * sx + y * sy + z];
+                sweep(t, (i64)nx * ny, nz, ny, nx, ny, step);
+                for (int x = 0; x < nx; ++x)
+                    for (int y = 0; y < ny; ++y)
+                        for (int z = 0; z < nz; ++z) m[x * sx + y * sy + z] = t[((i64)z * nx + x) * ny + y];
+            }
         }
     }
 #pragma omp parallel for schedule(static)

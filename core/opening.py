@@ -41,8 +41,7 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
     distance : (nx, ny, nz) unsigned integer array
         D∞ as returned by :func:`core.chessboard_distance` (0 on S).
     threads : int or None
-        Threads to run on (None: every core). The lines of a pass are independent, so each
-        thread takes a slab of them; the result is the same for any count.
+        Threads (None: every core), each on a slab of lines; the same result for any count.
 
     Returns
     -------
@@ -236,12 +235,38 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None) -> np.nd
         np.less(block_end, n, out=t)  # a next block exists on this line
         o &= t
         end_prev, end = end, end_prev
-    # ... and only if no later ball of its block is at least as large (that one lives
-    # longer). Each ball that still outlives is dropped where it dies, in the next block.
-    late[...] = 0
+    _drop_late_balls(r, bits, kdt, outlive, stays, late)
+    # Backward running maximum of the late balls, restarting at each block start.
     run = zero.copy()
+    if merge is not None:
+        fwd, out_r, out_src = merge
+        mask = (1 << bits) - 1
+        tmp = tuple(np.empty(p, np.int16) for _ in range(4)) + tuple(np.empty(p, bool) for _ in range(3))
     for k in range(n - 1, -1, -1):
-        kk = key
+        np.maximum(run, late[k], out=run)
+        np.maximum(best[k], run, out=best[k])
+        if merge is not None:
+            i = n - 1 - k
+            _merge_plane(fwd[i], best[k], i, k, mask, bits, out_r[i], out_src[i], tmp)
+        if k:
+            np.multiply(run, stays[k], out=run)
+    return None if merge is not None else best
+
+
+
+def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
+    """Write into ``late`` (zeroed first) each ball that outlives its block, where it dies.
+
+    A ball marked in ``outlive`` matters after its block only if no later ball of its
+    block is at least as large (that one lives longer); each ball that still outlives is
+    dropped where it dies, in the next block.
+    """
+    n, p = r.shape
+    late[...] = 0
+    kk = np.empty(p, kdt)
+    t = np.empty(p, bool)
+    run = np.zeros(p, kdt)
+    for k in range(n - 1, -1, -1):
         np.left_shift(r[k], bits, out=kk, dtype=kdt, casting="unsafe")
         kk |= k
         o = outlive[k]
@@ -258,23 +283,6 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None) -> np.nd
             if not inside.all():  # balls that run off the line die at its last voxel (in the next block)
                 off = ~inside
                 np.maximum.at(late[n - 1], idx[off], vals[off])
-    del outlive
-    # Backward running maximum of the late balls, restarting at each block start.
-    run[...] = 0
-    if merge is not None:
-        fwd, out_r, out_src = merge
-        mask = (1 << bits) - 1
-        tmp = tuple(np.empty(p, np.int16) for _ in range(4)) + tuple(np.empty(p, bool) for _ in range(3))
-    for k in range(n - 1, -1, -1):
-        np.maximum(run, late[k], out=run)
-        np.maximum(best[k], run, out=best[k])
-        if merge is not None:
-            i = n - 1 - k
-            _merge_plane(fwd[i], best[k], i, k, mask, bits, out_r[i], out_src[i], tmp)
-        if k:
-            np.multiply(run, stays[k], out=run)
-    return None if merge is not None else best
-
 
 _SLAB = 1 << 18
 
