@@ -49,7 +49,7 @@ def slabs(n: int, threads: int, min_size: int = 1) -> list[slice]:
     Examples
     --------
     >>> slabs(10, 3)
-    [slice(0, 4, None), slice(4, 7, None), slice(7, 10, None)]
+    [slice(0, 3, None), slice(3, 6, None), slice(6, 10, None)]
     >>> slabs(10, 3, min_size=6)
     [slice(0, 10, None)]
     """

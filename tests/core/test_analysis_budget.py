@@ -126,3 +126,10 @@ def test_the_budget_bounds_the_peak_of_a_real_scene(name, threads):
     assert got["peak"] <= need, (got, need)
     assert got["peak"] >= 0.6 * need, (got, need)
     assert math.prod(got["shape"]) > 1_500_000
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    result = doctest.testmod(budget)
+    assert result.attempted > 0 and result.failed == 0

@@ -116,3 +116,10 @@ def test_slabs_cover_the_range_once():
         assert parts[0].start == 0 and parts[-1].stop == n
         assert all(a.stop == b.start for a, b in zip(parts, parts[1:]))
         assert len(parts) <= t and (len(parts) == 1 or min(p.stop - p.start for p in parts) >= m)
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    result = doctest.testmod(core.parallel)
+    assert result.attempted > 0 and result.failed == 0
