@@ -10,6 +10,10 @@ from .parallel import copy_into, resolve_threads, run
 # A group of half-sweeps works on its own copy of the map, so more groups cost memory:
 # at most this many run at once (each holds 2 copies of the map, for the z transpose).
 MAX_GROUPS = 3
+# Groups run on threads only when the smallest plane has this many voxels: each NumPy call
+# works on one plane, and below that handing the GIL between threads costs more than the
+# call (see core.opening._MIN_LINES). The tests lower it.
+_MIN_PLANE = 1 << 17
 
 
 def chessboard_distance(solid, *, border: str = "empty", threads=1) -> np.ndarray:
@@ -106,6 +110,8 @@ def _relax_parallel(dist: np.ndarray, threads: int) -> np.ndarray:
     """The six half-sweeps in groups on threads, each group on its own copy; their minimum."""
     units = [(axis, step) for step in (1, -1) for axis in range(3) if dist.shape[axis] >= 2]
     groups = min(threads, MAX_GROUPS, len(units))
+    if dist.size // max(dist.shape) < _MIN_PLANE:
+        groups = 1
     if groups <= 1:
         return _relax(dist)
     plan = [units[g::groups] for g in range(groups)]

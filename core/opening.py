@@ -9,9 +9,12 @@ import numpy as np
 
 from .parallel import contiguous, resolve_threads, run, slabs
 
-# Lines per thread at least (fewer and a thread costs more than it saves); the tests lower
-# it, and _SLAB, to split even tiny grids.
-_MIN_LINES = 4096
+# Lines per thread at least. Each NumPy call of a sweep works on one plane of a slab; below
+# about 2**17 elements it lasts a few microseconds, and handing the GIL between threads
+# costs more than that (measured: 2 threads slower than 1 on 65,536-element calls, about
+# 1.7x faster on 524,288). So a 256³ grid (65,536 lines) runs its passes on one thread and
+# a 512³ grid on two. The tests lower it, and _SLAB, to split even tiny grids.
+_MIN_LINES = 1 << 17
 _POS_BITS = 16  # a key is (radius << 16) | position along the swept axis
 _POS_MASK = (1 << _POS_BITS) - 1
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import core
+import core.distance
 import core.labeling
 import core.opening
 import core.parallel
@@ -19,6 +20,7 @@ def tiny_slabs(monkeypatch):
     """Split even the tiny test grids into one slab per line / plane / voxel chunk, so that
     every threaded path really runs in pieces."""
     monkeypatch.setattr(core.opening, "_MIN_LINES", 1)
+    monkeypatch.setattr(core.distance, "_MIN_PLANE", 1)
     monkeypatch.setattr(core.opening, "_SLAB", 1)
     monkeypatch.setattr(core.labeling, "_CHUNK", 3)
     monkeypatch.setattr(core.parallel, "MIN_SLAB", 1)
@@ -79,16 +81,19 @@ def test_threaded_result_matches_the_oracles(tiny_slabs):
     assert n > 140
 
 
-def test_a_larger_grid_with_the_default_slabs():
-    """The slab sizes of the product (not the tests' tiny ones) on a grid large enough to split."""
+def test_a_larger_grid_in_a_few_large_slabs(monkeypatch):
+    """A grid of rooms with portals, split as a 512³ grid would be (a few slabs of many lines)."""
+    monkeypatch.setattr(core.opening, "_MIN_LINES", 300)
+    monkeypatch.setattr(core.opening, "_SLAB", 5000)
+    monkeypatch.setattr(core.distance, "_MIN_PLANE", 300)
     solid = core.synthetic.two_rooms(40, seed=3, height=40)
     one = core.analyze(solid, threads=1)
     _same(one, core.analyze(solid, threads=2))
     _same(one, core.analyze(solid, threads=None))
-    assert one.stats["detached_parts"] >= 0 and len(one.portals) > 0
+    assert len(one.portals) > 0
 
 
-def test_the_distance_groups_use_copies_not_the_callers_array():
+def test_the_distance_groups_use_copies_not_the_callers_array(tiny_slabs):
     s = np.zeros((6, 7, 8), bool)
     s[2, 3, 4] = True
     d1 = core.chessboard_distance(s, threads=1)

@@ -1,0 +1,83 @@
+"""Speed-up of core.analyze from 1 to N threads, and of the OpenMP C++ reference, in one run.
+
+    python bench/bench_threads.py [--size 256] [--threads 1 2] [--repeat 3]
+
+On ``core.synthetic.two_rooms(n, height=n)``. Each repetition runs, in fresh processes and
+in this order, the core with each thread count, the single-thread C++ reference and its
+OpenMP build on every core (bench/bench_core.py builds both), so that the machine's load
+weighs on all of them alike; the load average is recorded before and after each
+repetition. Reported per repetition: seconds of each, the core's speed-up over its own one
+thread run of that repetition, and the ratios core / C++ and core / OpenMP C++. Quote the
+least flattering repetition, and the load with it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT))
+
+import bench_core  # noqa: E402  (the children, the reference builds and runs)
+
+
+def one_repetition(grid, shape, work, threads, exe, exe_omp) -> dict:
+    rep = {"load_before": os.getloadavg()}
+    for t in threads:
+        r = bench_core.run_child("core", grid, shape, work, t)
+        rep[f"core_{t}"] = sum(r["seconds"].values()) if "seconds" in r else None
+    for name, path, t in (("cpp", exe, 1), ("cpp_omp", exe_omp, os.cpu_count())):
+        if path is not None:
+            r = bench_core.run_reference_measured(path, grid, shape, work, threads=t)
+            rep[name] = r["distance"] + r["opening"] if "distance" in r else None
+    rep["load_after"] = os.getloadavg()
+    one = rep.get(f"core_{threads[0]}")
+    for t in threads[1:]:
+        if one and rep.get(f"core_{t}"):
+            rep[f"speedup_{threads[0]}_to_{t}"] = one / rep[f"core_{t}"]
+    best = min(v for k, v in rep.items() if k.startswith("core_") and v)
+    for name in ("cpp", "cpp_omp"):
+        if rep.get(name):
+            rep[f"core_vs_{name}"] = best / rep[name]
+    return rep
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args(argv)
+    from core.synthetic import two_rooms
+    solid = two_rooms(a.size, seed=0, height=a.size)
+    work = bench_core.BUILD / f"threads_n{a.size}"
+    work.mkdir(parents=True, exist_ok=True)
+    grid = work / "grid.raw"
+    solid.astype(np.uint8).tofile(grid)
+    exe, exe_omp = bench_core.build_reference(), bench_core.build_reference(openmp=True)
+    reps = []
+    for i in range(a.repeat):
+        rep = one_repetition(grid, solid.shape, work, a.threads, exe, exe_omp)
+        print(json.dumps(rep), flush=True)
+        reps.append(rep)
+    for f in work.iterdir():
+        f.unlink()
+    key = f"speedup_{a.threads[0]}_to_{a.threads[-1]}"
+    ups = [r[key] for r in reps if key in r]
+    if not ups:
+        print("no speed-up measured (a run failed)")
+        return
+    worst = min((r for r in reps if key in r), key=lambda r: r[key])
+    print(f"\n{a.size}³, {os.cpu_count()} cores: core {a.threads[0]} -> {a.threads[-1]} threads, speed-up per "
+          f"repetition {', '.join(f'{u:.2f}x' for u in ups)}; least flattering {worst[key]:.2f}x, load average "
+          f"{worst['load_before'][0]:.1f} before it and {worst['load_after'][0]:.1f} after")
+
+if __name__ == "__main__":
+    main()
