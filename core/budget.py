@@ -6,14 +6,22 @@ a grid is refused before anything large is allocated rather than failing half-wa
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
 
 import numpy as np
 
-# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...): measured by
-# bench/bench_core.py as the peak resident set over the grid, 22.1-24.3 at 128³-384³
-# (results kept: D, Ω, the int32 forest, region roots, labels); rounded up for headroom.
-CORE_BYTES_PER_VOXEL = 26
+# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...), the grid
+# itself not counted: measured by bench/bench_memory.py as the peak resident set over the
+# voxel count, each run in a fresh process, 20.2-22.3 at resolution 256 on two_rooms and the
+# three shared real scenes, 21.2-24.1 at 512 (32-bit keys in the opening), with 1 or 2
+# threads (results kept: D, Ω, the int32 forest, region roots, labels); rounded up.
+CORE_BYTES_PER_VOXEL = 25
+# ... plus what does not grow with the grid: the interpreter's and NumPy's buffers, and for
+# each thread its stack and heap (measured: 2.5-5 MB a thread at resolution 128).
+CORE_FIXED_BYTES = 8 * 2**20
+CORE_THREAD_BYTES = 4 * 2**20
 
 # Peak bytes per voxel of core.voxelize: the bool grid itself, the fill's parity grids
 # (three bool grids and a uint8 count) and core.keep_reachable's labels (uint32).
@@ -23,6 +31,10 @@ VOXELIZE_BYTES_PER_VOXEL = 6
 # Default budget when the caller gives none: what a 16 GB machine can spare for one run.
 DEFAULT_MAX_BYTES = 4 * 2**30
 
+# Share of the memory available now that core.analyze takes by default (the rest is left to
+# Blender, the scene and the other programs running).
+AVAILABLE_SHARE = 0.75
+
 
 def estimate_bytes(shape, *, analysis: bool = True) -> int:
     """Peak bytes to voxelize a grid of ``shape`` and (if ``analysis``) run the core on it.
@@ -30,7 +42,7 @@ def estimate_bytes(shape, *, analysis: bool = True) -> int:
     Examples
     --------
     >>> estimate_bytes((100, 100, 100))
-    27000000
+    26000000
     """
     return math.prod(int(n) for n in shape) * bytes_per_voxel(analysis=analysis)
 
@@ -72,6 +84,105 @@ def check(shape, max_bytes, extent, padding, asked: str) -> int:
     )
 
 
+def available_bytes():
+    """Memory available to a new allocation now, in bytes (``MemAvailable`` of
+    ``/proc/meminfo``), or None where the system does not say (macOS, Windows)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def default_analysis_max_bytes() -> int:
+    """The budget of :func:`core.analyze` when it is given none: :data:`AVAILABLE_SHARE` of
+    :func:`available_bytes`, or :data:`DEFAULT_MAX_BYTES` where that is unknown."""
+    avail = available_bytes()
+    return DEFAULT_MAX_BYTES if avail is None else int(avail * AVAILABLE_SHARE)
+
+
+def _malloc_trim():
+    """glibc's ``malloc_trim``, or None on other C libraries (macOS, Windows, musl)."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        trim = libc.malloc_trim
+    except (OSError, AttributeError, TypeError):
+        return None
+    trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
+    return trim
+
+
+_TRIM = _malloc_trim()
+
+
+def release_free_memory() -> None:
+    """Give the pages of freed temporaries back to the system (glibc only; elsewhere nothing).
+
+    glibc keeps freed blocks of up to 32 MB in its heaps, where the next, larger, array
+    cannot use them; between the stages of :func:`core.analyze` that kept 4-8 bytes a voxel
+    resident for nothing, which :data:`CORE_BYTES_PER_VOXEL` would otherwise have to cover.
+    """
+    if _TRIM is not None:
+        _TRIM(0)
+
+
+def analysis_bytes(shape, threads: int = 1) -> int:
+    """Peak bytes of :func:`core.analyze` on a grid of ``shape`` with ``threads`` threads, the
+    grid itself not counted.
+
+    Examples
+    --------
+    >>> analysis_bytes((100, 100, 100)) == 100**3 * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES + CORE_THREAD_BYTES
+    True
+    """
+    return (math.prod(int(n) for n in shape) * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES
+            + max(1, int(threads)) * CORE_THREAD_BYTES)
+
+
+def check_analysis(shape, max_bytes=None, threads: int = 1) -> None:
+    """Refuse, with a ValueError that says what fits, a grid whose analysis needs more than
+    ``max_bytes`` (None: :func:`default_analysis_max_bytes`).
+
+    Examples
+    --------
+    >>> check_analysis((100, 100, 100), max_bytes=10**9)
+    >>> check_analysis((400, 200, 100), max_bytes=10**8)
+    Traceback (most recent call last):
+    ...
+    ValueError: the analysis of a 400 x 200 x 100 voxel grid (8.0 M voxels) needs about 212.6 MB, \
+more than max_bytes = 100.0 MB; the largest grid of the same proportions that fits has 302 voxels \
+along its longest axis (302 x 151 x 76): lower the resolution, analyse a smaller part of the scene, \
+or raise max_bytes
+    """
+    if max_bytes is None:
+        limit, what = default_analysis_max_bytes(), "the memory budget"
+    else:
+        if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, float, np.integer, np.floating)) \
+                or not max_bytes > 0:
+            raise ValueError(f"max_bytes must be a positive number of bytes, or None; got {max_bytes!r}")
+        limit, what = int(max_bytes), "max_bytes"
+    need = analysis_bytes(shape, threads)
+    if need <= limit:
+        return
+    shape = tuple(int(n) for n in shape)
+    fixed = analysis_bytes((0,), threads)
+    fits = resolution_that_fits(shape, max(0, limit - fixed), per_voxel=CORE_BYTES_PER_VOXEL)
+    if fits:
+        advice = (f"the largest grid of the same proportions that fits has {fits} voxels along its "
+                  f"longest axis ({' x '.join(map(str, grid_shape(shape, max(shape) / fits)))})")
+    else:
+        advice = "not even a one-voxel grid fits"
+    share = f" ({AVAILABLE_SHARE:.0%} of the memory available now)" if max_bytes is None else ""
+    raise ValueError(
+        f"the analysis of a {' x '.join(map(str, shape))} voxel grid ({math.prod(shape) / 1e6:.1f} M voxels) "
+        f"needs about {format_bytes(need)}, more than {what} = {format_bytes(limit)}{share}; {advice}: "
+        f"lower the resolution, analyse a smaller part of the scene, or raise max_bytes"
+    )
+
+
 def format_bytes(n: float) -> str:
     for unit in ("bytes", "KB", "MB", "GB", "TB"):
         if n < 1000 or unit == "TB":
@@ -89,10 +200,11 @@ def grid_shape(extent, voxel_size: float, padding: int = 0) -> tuple[int, int, i
     return tuple(int(max(1, k)) for k in n)
 
 
-def resolution_that_fits(extent, max_bytes: int, padding: int = 0) -> int:
+def resolution_that_fits(extent, max_bytes: int, padding: int = 0, per_voxel=None) -> int:
     """Largest resolution (voxels along the longest side of ``extent``) whose grid needs at most
-    ``max_bytes`` (:func:`estimate_bytes`); 0 if not even one voxel per side fits."""
-    max_voxels = int(max_bytes) // bytes_per_voxel()
+    ``max_bytes`` at ``per_voxel`` bytes a voxel (default :func:`bytes_per_voxel`, the whole
+    run's); 0 if not even one voxel per side fits."""
+    max_voxels = int(max_bytes) // (bytes_per_voxel() if per_voxel is None else int(per_voxel))
     longest = float(np.max(extent))
     lo, hi = 0, 1
     while math.prod(grid_shape(extent, longest / hi, padding)) <= max_voxels:
@@ -139,7 +251,7 @@ def suggest_resolution(extent, narrowest_opening: float, *, voxels_across: int =
     40
     >>> suggest_resolution([10.0, 5.0, 3.0], 0.5, voxels_across=3)
     60
-    >>> suggest_resolution([10.0, 5.0, 3.0], 0.001, max_bytes=27_000_000)
+    >>> suggest_resolution([10.0, 5.0, 3.0], 0.001, max_bytes=26_000_000)
     183
     """
     ext = np.asarray(extent, dtype=np.float64)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .analysis.parallel import resolve_threads
 from .analysis.pipeline import analyze_checked
 from .analysis.result import AnalysisResult
 from .budget import bytes_per_voxel, suggest_resolution
@@ -107,7 +108,7 @@ def extract_stages(vertices, triangles, settings: Settings | None = None):
 
     yield "analyze", 0.3
     t = time.perf_counter()
-    res = analyze_checked(grid, settings.border, settings.labeling)
+    res = analyze_checked(grid, settings.border, settings.labeling, resolve_threads(settings.threads))
     seconds.update({k: float(x) for k, x in res.stats["seconds"].items()})
     seconds["analyze"] = time.perf_counter() - t
 
@@ -149,6 +150,7 @@ def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
         "labeling": settings.labeling,
         "border": settings.border,
         "reassigned_voxels": res.stats["reassigned_voxels"],
+        "threads": res.stats["threads"],
     }
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .analysis.parallel import resolve_threads
 from .analysis.pipeline import check_labeling
 from .analysis.validate import check_border
 from .budget import DEFAULT_MAX_BYTES
@@ -37,6 +38,8 @@ class Settings:
     border : {"empty", "solid"}, what lies outside the grid (:func:`core.analyze`).
     labeling : {"forest", "opening"}, Lf (Definition 9, the paper's method) or LΩ (Definition 6).
     max_bytes : int, refuse grids whose voxelizing and analysis would need more memory.
+    threads : int or None, threads for the analysis' sweeps (None: every core); the result is
+        the same for any count.
 
     Raises
     ------
@@ -53,6 +56,7 @@ class Settings:
     border: str = "empty"
     labeling: str = "forest"
     max_bytes: int = DEFAULT_MAX_BYTES
+    threads: int | None = None
 
     def __post_init__(self):
         res, size, padding, bounds = check_size(None if self.voxel_size is not None else self.resolution,
@@ -63,6 +67,8 @@ class Settings:
                 raise ValueError("the narrowest opening must be a positive width (> 0); "
                                  f"got {self.narrowest_opening!r}")
             object.__setattr__(self, "narrowest_opening", w)
+        if self.threads is not None:
+            object.__setattr__(self, "threads", resolve_threads(self.threads))
         check_border(self.border)
         check_labeling(self.labeling)
         if isinstance(self.max_bytes, bool) or not isinstance(self.max_bytes, (int, np.integer)) or self.max_bytes <= 0:

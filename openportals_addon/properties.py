@@ -9,6 +9,28 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, Po
 from .. import core
 
 
+#: The extension's package (``bl_ext.<repo>.openportals``): what Blender keys its preferences by.
+PACKAGE = __package__.rpartition(".")[0]
+
+
+class OpenPortalsPreferences(bpy.types.AddonPreferences):
+    bl_idname = PACKAGE
+
+    threads: IntProperty(name="Threads", default=0, min=0, max=256,
+                         description="Threads for the analysis (0: every core); the result is the same for any count")
+
+    def draw(self, context):
+        self.layout.prop(self, "threads")
+
+
+def threads_preference():
+    """The thread count the user chose (None: every core, also where the add-on is not enabled
+    through Blender's preferences, e.g. under the bpy module)."""
+    addon = bpy.context.preferences.addons.get(PACKAGE)
+    n = int(addon.preferences.threads) if addon is not None and addon.preferences is not None else 0
+    return n or None
+
+
 def _is_mesh_like(_self, obj):
     return obj.type in {"MESH", "CURVE", "SURFACE", "FONT", "META", "EMPTY"}
 
@@ -81,7 +103,8 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                   voxel_size=float(self.voxel_size) if self.size_mode == "VOXEL_SIZE" else None,
                   narrowest_opening=float(self.narrowest_opening) if self.size_mode == "OPENING" else None,
                   max_bytes=int(self.memory_budget_mb * 2**20), border=self.border.lower(),
-                  labeling=self.labeling.lower(), fill=bool(self.fill), bounds=bounds, seeds=seeds)
+                  labeling=self.labeling.lower(), fill=bool(self.fill), bounds=bounds, seeds=seeds,
+                  threads=threads_preference())
         kw.update(overrides)
         return core.Settings(**kw)
 
@@ -94,7 +117,7 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
         return json.loads(self.ray_stats_json) if self.ray_stats_json else {}
 
 
-classes = (OpenPortalsSettings,)
+classes = (OpenPortalsPreferences, OpenPortalsSettings)
 
 
 def register():

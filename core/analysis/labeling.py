@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import cc3d
 import numpy as np
 
+from .chunked import scatter_on_roots
+
 
 def components6(values: np.ndarray) -> np.ndarray:
     """6-connected components of voxels with equal non-zero ``values``, numbered 1..n in C order.
@@ -104,27 +106,41 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     parent = forest.reshape(-1)
     # One step settles roots, scene voxels (their own parents) and children of roots.
     definition = flat_roots[parent]
-    deep = np.flatnonzero(definition == 0)
-    deep = deep[~solid.reshape(-1)[deep]]
-    if deep.size:
-        # Follow the chains of the rest: every step strictly increases Ω and most chains
-        # are a step or two long, so this touches few voxels more than once.
-        deep = deep.astype(np.int32 if forest.size < 2**31 else np.int64)
-        cur = parent[parent[deep]]
-        todo = np.arange(deep.size)
-        for _ in range(int(opening.max()) + 1):  # a chain is at most that long
-            lab = flat_roots[cur[todo]]
-            definition[deep[todo]] = lab
-            todo = todo[lab == 0]
-            if not todo.size:
-                break
-            cur[todo] = parent[cur[todo]]
-        else:
-            raise ValueError("forest is not an opening forest: some parent chains do not reach a root")
+    # The rest follow their chains, in chunks of voxels so that the bookkeeping stays
+    # small whatever share of the space is deep (over a third on real scenes).
+    top = int(opening.max()) + 1  # a chain is at most that long
+    solid_flat = solid.reshape(-1)
+    # (One thread: temporaries freed in a worker thread's heap stay resident, and this
+    # part takes a few percent of the analysis.)
+    for lo in range(0, definition.size, _CHUNK):
+        _follow_chains(definition, parent, flat_roots, solid_flat, slice(lo, lo + _CHUNK), top)
     definition = definition.reshape(forest.shape)
     labels, moved, parts = _connect(definition, roots_labels, opening)
     return ForestLabeling(labels=labels, definition_labels=definition,
                           reassigned_voxels=moved, detached_parts=parts)
+
+
+_CHUNK = 1 << 18  # voxels whose chains are followed at once: temporaries of a few MB
+
+
+def _follow_chains(definition, parent, flat_roots, solid_flat, s: slice, top: int) -> None:
+    """Definition 9 on the voxels ``s`` not settled in one step: follow each parent chain
+    to a root and write its label into ``definition``."""
+    deep = np.flatnonzero(definition[s] == 0)
+    deep = deep[~solid_flat[s][deep]]
+    if not deep.size:
+        return
+    deep = (deep + s.start).astype(parent.dtype)
+    cur = parent[parent[deep]]
+    for _ in range(top):
+        lab = flat_roots[cur]
+        settled = lab != 0
+        definition[deep[settled]] = lab[settled]
+        if settled.all():
+            return
+        keep = ~settled
+        deep, cur = deep[keep], parent[cur[keep]]
+    raise ValueError("forest is not an opening forest: some parent chains do not reach a root")
 
 
 def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
@@ -135,34 +151,18 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
     if ncomp == nlab:
         return labels, 0, 0
     # The label of each anchored component (the one holding a region root), from its root.
-    cf = comp.reshape(-1)
-    rl = roots_labels.reshape(-1)
-    sel = np.flatnonzero(rl)
     comp_label = np.zeros(ncomp + 1, np.int64)
-    comp_label[cf[sel]] = rl[sel]
+    scatter_on_roots(comp_label, roots_labels, comp, roots_labels)
     detached = comp_label == 0
     detached[0] = False
-    dmask = detached[comp]
+    cf = comp.reshape(-1)
+    moved_at = np.flatnonzero(detached[comp])  # the voxels of detached parts (few)
     parts = int(detached.sum())
-    moved = int(dmask.sum())
+    moved = int(moved_at.size)
     # Root opening of each label, for tie-breaking.
     root_open = np.zeros(nlab + 1, np.int64)
-    root_open[rl[sel]] = opening.reshape(-1)[sel]
-    # Faces between components, where at least one side is detached.
-    pairs = []
-    for axis in range(3):
-        lo_s = tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))
-        hi_s = tuple(slice(1, None) if a == axis else slice(None) for a in range(3))
-        lo, hi = comp[lo_s], comp[hi_s]
-        m = dmask[lo_s] | dmask[hi_s]
-        m &= lo != hi
-        m &= lo > 0
-        m &= hi > 0
-        pairs.append(np.stack([lo[m], hi[m]], 1))
-    pairs = np.concatenate(pairs)
-    pairs = np.concatenate([pairs, pairs[:, ::-1]])  # both directions
-    pairs = pairs[detached[pairs[:, 0]]]  # (detached part, neighbour component)
-    src, dst = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    scatter_on_roots(root_open, roots_labels, roots_labels, opening)
+    src, dst = _faces_of(cf, comp.shape, moved_at)  # (detached part, neighbour component) per face
     target = np.arange(ncomp + 1)
     settled = ~detached
     while True:
@@ -185,9 +185,33 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
         target[s[first]] = home[first]
         settled[s[first]] = True
     final = comp_label[_resolve(target, np.arange(ncomp + 1))]
+    moved_to = final[cf[moved_at]]
+    del comp, cf  # before the copy: the peak of the whole analysis can be here
     out = labels.copy()
-    out[dmask] = final[comp[dmask]]
+    out.reshape(-1)[moved_at] = moved_to
     return out, moved, parts
+
+
+def _faces_of(cf: np.ndarray, shape, at: np.ndarray):
+    """Component pairs ``(cf[v], cf[u])`` over the 2-faces between each voxel ``v`` of ``at``
+    and its 6-neighbours ``u`` in another component of E (cf = 0 on S); int64 arrays.
+
+    A face between two voxels of ``at`` gives a pair in each direction.
+    """
+    coords = np.unravel_index(at, shape)
+    strides = (shape[1] * shape[2], shape[2], 1)
+    src, dst = [], []
+    for axis in range(3):
+        for step in (-1, 1):
+            c = coords[axis] + step
+            ok = (c >= 0) & (c < shape[axis])
+            v = at[ok]
+            u = v + step * strides[axis]
+            a, b = cf[v], cf[u]
+            keep = (a != b) & (b > 0)
+            src.append(a[keep])
+            dst.append(b[keep])
+    return np.concatenate(src).astype(np.int64), np.concatenate(dst).astype(np.int64)
 
 
 def _resolve(target: np.ndarray, c: np.ndarray) -> np.ndarray:

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
+from ..budget import check_analysis, release_free_memory
 from ..voxels.grid import VoxelGrid, as_solid
 from .distance import chessboard_distance
 from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
 from .opening import opening_forest
+from .parallel import resolve_threads
 from .portals import extract_portals, region_graph
 from .result import AnalysisResult
 from .validate import check_border
@@ -22,7 +26,8 @@ def check_labeling(labeling: str) -> str:
     return labeling
 
 
-def analyze(grid, border: str = "empty", *, labeling: str = "forest") -> AnalysisResult:
+def analyze(grid, border: str = "empty", *, labeling: str = "forest", max_bytes=None,
+            threads=None) -> AnalysisResult:
     """Run the paper's Sections 3.1-3.4 on a voxel grid.
 
     Parameters
@@ -37,6 +42,13 @@ def analyze(grid, border: str = "empty", *, labeling: str = "forest") -> Analysi
     labeling : {"forest", "opening"}
         The regions ``labels`` holds: the opening-forest labeling Lf (Definition 9, with the
         connectivity rule), or the opening labeling LΩ (Definition 6).
+    max_bytes : int or None
+        Memory the analysis may use. A grid that needs more is refused before anything is
+        allocated, with the bytes it needs and the largest resolution that fits. None:
+        :func:`core.budget.default_analysis_max_bytes`, a share of the available memory.
+    threads : int or None
+        Threads for the distance and opening sweeps; None uses every core. The result is the
+        same for any count.
 
     Returns
     -------
@@ -52,30 +64,40 @@ def analyze(grid, border: str = "empty", *, labeling: str = "forest") -> Analysi
     >>> int(res.labels.max()), [p.regions for p in res.portals]
     (3, [(1, 2), (2, 3)])
     """
+    border, labeling = check_border(border), check_labeling(labeling)
+    threads = resolve_threads(threads)
+    shape = np.shape(grid.solid if isinstance(grid, VoxelGrid) else grid)
+    if len(shape) == 3:  # before as_solid, which may copy; it refuses other ranks
+        check_analysis(shape, max_bytes, threads)
     if not isinstance(grid, VoxelGrid):
         grid = VoxelGrid(as_solid(grid))
     else:
         grid = grid.with_solid(as_solid(grid.solid))
-    return analyze_checked(grid, check_border(border), check_labeling(labeling))
+    return analyze_checked(grid, border, labeling, threads)
 
 
-def analyze_checked(grid: VoxelGrid, border: str, labeling: str) -> AnalysisResult:
+def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1) -> AnalysisResult:
     """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``)."""
     solid = grid.solid
     times = {}
     t = time.perf_counter()
-    dist = chessboard_distance(solid, border=border)
+    dist = chessboard_distance(solid, border=border, threads=threads)
+    release_free_memory()
     times["distance"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    of = opening_forest(dist)
+    of = opening_forest(dist, threads=threads)
+    release_free_memory()
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    roots = forest_roots(of.opening, dist)
-    rr = region_roots(of.opening, roots)
+    rr = region_roots(of.opening, forest_roots(of.opening, dist))
+    release_free_memory()
     fl = forest_labeling(of.forest, rr, solid, of.opening)
+    moved, parts = fl.reassigned_voxels, fl.detached_parts
     labels = fl.labels if labeling == "forest" else opening_labeling(of.opening)
+    del fl  # its definition_labels would stay alive through the portals (4 bytes a voxel)
+    release_free_memory()
     times["labels"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -89,8 +111,9 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str) -> AnalysisResu
         "seconds": times,
         "regions": len(regions),
         "portals": len(portals),
-        "reassigned_voxels": fl.reassigned_voxels,
-        "detached_parts": fl.detached_parts,
+        "reassigned_voxels": moved,
+        "detached_parts": parts,
+        "threads": threads,
     }
     return AnalysisResult(grid=grid, distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
                           labels=labels, portals=portals, regions=regions, border=border,

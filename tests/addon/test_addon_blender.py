@@ -418,3 +418,17 @@ def test_legacy_curve_rays_fallback(ajar, addon):
     assert [s.material_index for s in ob.data.splines] == [0, 1, 2, 1, 0]
     ob2 = objects.build_rays(bpy.context.scene, o, d, np.ones(5), np.zeros(5, int), 0.01)
     assert ob2.type == "CURVES" and ob2.name == "OpenPortals Rays" and len(bpy.data.curves) == 0
+
+
+def test_thread_preference_reaches_the_core(ajar, addon):
+    bpy = ajar
+    prefs = bpy.context.preferences.addons[addon.__name__].preferences
+    try:
+        prefs.threads = 1
+        bpy.ops.openportals.extract()
+        assert bpy.context.scene.openportals.stats["threads"] == 1
+        prefs.threads = 0  # every core
+        bpy.ops.openportals.extract()
+        assert bpy.context.scene.openportals.stats["threads"] == addon.core.analysis.parallel.cpu_count()
+    finally:
+        prefs.threads = 0

@@ -78,7 +78,7 @@ def test_bad_input_is_reported():
     ({"resolution": 2.5}, "resolution"), ({"voxel_size": 0.0}, "positive length"),
     ({"voxel_size": float("nan")}, "positive length"), ({"narrowest_opening": -1.0}, "narrowest opening"),
     ({"max_bytes": 0}, "memory budget"), ({"padding": -1}, "padding"),
-    ({"bounds": ((0, 0, 0), (1, 1, 0))}, "flat"), ({"seeds": ((0, 0),)}, "seeds"),
+    ({"bounds": ((0, 0, 0), (1, 1, 0))}, "flat"), ({"seeds": ((0, 0),)}, "seeds"), ({"threads": 0}, "threads"),
 ])
 def test_settings_are_checked_where_they_are_made(kw, message):
     with pytest.raises(ValueError, match=message):
