@@ -1,0 +1,202 @@
+"""Cycles light portals from the openings: one AREA light marked as a portal per window or door.
+
+Gather the scene's triangles, voxelize, analyse (``border="empty"``: the world is the air
+around the scene), measure the openings with :func:`core.light_portals.light_portals_of`, and
+make, in the collection "OpenPortals Light Portals", one rectangular area light per opening
+to the world, facing the interior (an area light emits along its local -Z), with
+``light.cycles.is_portal``. Everything is made first; only then is the previous collection
+replaced, so a failure leaves the scene as it was and a rerun never duplicates.
+"""
+
+import types
+
+import bpy
+import numpy as np
+from bpy.props import FloatProperty, IntProperty
+from mathutils import Matrix
+
+from ._core import core
+from . import scene as scene_mod
+from .run import OpenPortalsError
+from .scene import TAG
+
+COLLECTION = "OpenPortals Light Portals"
+OBJECT = "Light Portal"
+
+_DEFAULT_SETTINGS = types.SimpleNamespace(source="VISIBLE", collection=None)
+
+
+def _frame(rect):
+    """(centre, normal, u, v) of a :class:`core.light_portals.LightPortal` or a 4-tuple."""
+    if hasattr(rect, "centre"):
+        return rect.centre, rect.normal, rect.u, rect.v
+    return rect
+
+
+def portal_matrix(centre, normal, u, v):
+    """World matrix of an area light on the rectangle, its -Z along ``normal`` (into the room).
+
+    Returns (matrix, size along local X, size along local Y).
+    """
+    n = np.asarray(normal, float) / np.linalg.norm(normal)
+    x = np.asarray(v, float)
+    y = np.asarray(u, float)
+    sx, sy = 2 * np.linalg.norm(x), 2 * np.linalg.norm(y)
+    if sx <= 0 or sy <= 0:
+        raise OpenPortalsError("A light portal needs a rectangle with two non-zero sides")
+    x, y = x / np.linalg.norm(x), y / np.linalg.norm(y)
+    z = -n
+    if np.dot(np.cross(x, y), z) < 0:  # keep the frame right-handed: swap the sides
+        x, y, sx, sy = y, x, sy, sx
+    m = Matrix.Identity(4)
+    for r in range(3):
+        m[r][0], m[r][1], m[r][2], m[r][3] = x[r], y[r], z[r], float(centre[r])
+    return m, float(sx), float(sy)
+
+
+def remove_light_portals(name=COLLECTION):
+    """Remove the add-on's light-portal collection, its objects and their lights."""
+    coll = bpy.data.collections.get(name)
+    if coll is None or not coll.get(TAG):
+        return
+    for ob in list(coll.objects):
+        data = ob.data
+        bpy.data.objects.remove(ob)
+        if data is not None and data.users == 0 and data.get(TAG):
+            bpy.data.lights.remove(data)
+    bpy.data.collections.remove(coll)
+
+
+def build_light_portals(scene, rectangles):
+    """Make one portal AREA light per rectangle in the "OpenPortals Light Portals" collection.
+
+    Parameters
+    ----------
+    scene : bpy.types.Scene the collection is linked to.
+    rectangles : :class:`core.light_portals.LightPortal` objects (``.exterior``), or
+        ``(centre, normal, u, v)`` tuples in world units, the normal pointing into the room.
+
+    Returns
+    -------
+    list of the new light objects. A previous collection is replaced; on any error nothing
+    is made and the previous one stays.
+    """
+    rects = [_frame(r) for r in rectangles]
+    if not rects:
+        raise OpenPortalsError("No opening to the world was found (a closed scene, or one lit by lamps "
+                               "only): no light portal made")
+    made, objs = [], []
+    try:
+        coll = bpy.data.collections.new(COLLECTION + " (new)")
+        made.append(coll)
+        coll[TAG] = "collection"
+        for i, (centre, normal, u, v) in enumerate(rects):
+            m, sx, sy = portal_matrix(centre, normal, u, v)
+            light = bpy.data.lights.new(f"{OBJECT} {i + 1} (new)", "AREA")
+            made.append(light)
+            light[TAG] = "light_portal"
+            light.shape = "RECTANGLE"
+            light.size, light.size_y = sx, sy
+            light.cycles.is_portal = True
+            ob = bpy.data.objects.new(f"{OBJECT} {i + 1} (new)", light)
+            made.append(ob)
+            ob[TAG] = "light_portal"
+            ob["area"] = sx * sy
+            ob.matrix_world = m
+            coll.objects.link(ob)
+            objs.append(ob)
+    except BaseException:
+        for idb in reversed(made):
+            kind = bpy.data.objects if isinstance(idb, bpy.types.Object) else (
+                bpy.data.lights if isinstance(idb, bpy.types.Light) else bpy.data.collections)
+            kind.remove(idb)
+        raise
+    remove_light_portals(COLLECTION)
+    coll.name = COLLECTION
+    for i, ob in enumerate(objs):
+        ob.name = ob.data.name = f"{OBJECT} {i + 1}"
+    scene.collection.children.link(coll)
+    return objs
+
+
+def world_gives_light(scene) -> bool:
+    """Whether the scene's world emits: a Background reaching the output with some strength."""
+    world = scene.world
+    if world is None:
+        return False
+    nt = world.node_tree
+    if nt is None or not getattr(world, "use_nodes", True):
+        return max(world.color) > 0
+    for node in nt.nodes:
+        if node.type != "BACKGROUND" or not any(link.to_node.type == "OUTPUT_WORLD" for out in node.outputs
+                                                 for link in out.links):
+            continue
+        strength, color = node.inputs["Strength"], node.inputs["Color"]
+        if (strength.is_linked or strength.default_value > 0) and (color.is_linked or max(color.default_value[:3]) > 0):
+            return True
+    return False
+
+
+def find_openings(context, scene=None, resolution=128, min_size=None):
+    """Gather, voxelize, analyse and measure the scene's openings; (LightPortals, VoxelGrid)."""
+    scene = scene or context.scene
+    settings = getattr(scene, "openportals", None) or _DEFAULT_SETTINGS
+    v, t, _ = scene_mod.gather(context, scene, settings=settings)
+    grid = core.voxelize(v, t, resolution=resolution, padding=1)
+    res = core.analyze(grid.solid, border="empty")
+    return core_light_portals().light_portals_of(res, grid, min_size=min_size), grid
+
+
+def core_light_portals():
+    """The core's light_portals module (flat today; in a subpackage after the restructuring)."""
+    import importlib
+    return importlib.import_module(core.__name__ + ".light_portals")
+
+
+def make_light_portals(context, scene=None, resolution=128, min_size=None):
+    """Find the openings and make the portal lights; refuses where the world gives no light.
+
+    Returns (objects, LightPortals). Raises :class:`OpenPortalsError` with a message for the
+    info area: no light from the world, or no opening to it. Then nothing is made.
+    """
+    scene = scene or context.scene
+    if not world_gives_light(scene):
+        raise OpenPortalsError(f"The world of scene '{scene.name}' gives no light (no world, or a black or "
+                               "zero-strength background): light portals only guide the world's light, "
+                               "none made")
+    found, _ = find_openings(context, scene, resolution, min_size)
+    if not found.exterior:
+        raise OpenPortalsError(f"No opening to the world in scene '{scene.name}' (a closed scene, or "
+                               f"openings under the minimum size): no light portal made")
+    return build_light_portals(scene, found.exterior), found
+
+
+class OPENPORTALS_OT_light_portals(bpy.types.Operator):
+    """Make a Cycles light portal (an area light marked Portal) over every window and door to the world"""
+
+    bl_idname = "openportals.light_portals"
+    bl_label = "Make Light Portals"
+    bl_options = {"REGISTER", "UNDO"}
+
+    resolution: IntProperty(name="Resolution", default=128, min=16, max=1024,
+                            description="Voxels along the scene's longest side used to find the openings")
+    min_size: FloatProperty(name="Smallest Opening", default=0.0, min=0.0, subtype="DISTANCE",
+                            description="Openings with a side shorter than this are skipped (0: two voxels)")
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None
+
+    def execute(self, context):
+        try:
+            objs, found = make_light_portals(context, resolution=self.resolution,
+                                             min_size=self.min_size or None)
+        except OpenPortalsError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        except Exception as exc:  # never a traceback in the user's face
+            self.report({"ERROR"}, f"OpenPortals failed: {type(exc).__name__}: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"OpenPortals: {len(objs)} light portal{'s' if len(objs) != 1 else ''} "
+                              f"({len(found.interior)} interior openings not used)")
+        return {"FINISHED"}
