@@ -43,45 +43,43 @@ def hand_rectangles(sample):
     return [sd.passage_rectangle(sample, n) for n in sd.EXTERIOR[sample.name]]
 
 
-def set_variant(scene, variant, sample):
-    LP.remove_light_portals()
-    if variant == "product":
-        t = time.perf_counter()
-        objs, found = LP.make_light_portals(bpy.context, scene)
-        return {"made": len(objs), "seconds": time.perf_counter() - t}
-    if variant == "hand":
-        LP.build_light_portals(scene, hand_rectangles(sample))
-    return {}
-
-
 def run_case(name, world, args, writer):
+    """Reference, then every sample count with the three variants in turn (load drift hits all)."""
     sample = sd.daylit_scene(name)
     scene = S.build(sample, world=world)
     S.render(scene, 4)  # warm-up: the first render of a process loads the kernels
-    set_variant(scene, "hand", sample)
-    ref, ref_s = S.render(scene, args.reference, threads=2, seed=1000)
-    print(f"{name}/{world}: reference {args.reference} samples in {ref_s:.1f} s", flush=True)
+    t = time.perf_counter()
+    found, _ = LP.find_openings(bpy.context, scene)
+    info = {"find_seconds": round(time.perf_counter() - t, 3), "openings": len(found.exterior),
+            "expected": len(sd.EXTERIOR[name]), "interior_openings": len(found.interior)}
+    rects = {"none": [], "product": list(found.exterior), "hand": hand_rectangles(sample)}
+    LP.build_light_portals(scene, rects["hand"])
+    ref, ref_s, _ = S.render(scene, args.reference, threads=2, seed=1000)
+    print(f"{name}/{world}: reference {args.reference} samples in {ref_s:.1f} s; {info}", flush=True)
     shots = {"reference": ref}
-    info = {}
     for rep in range(args.repeats):
-        for variant in VARIANTS:
-            info[variant] = set_variant(scene, variant, sample)
-            for n in args.samples:
-                img, sec = S.render(scene, n, seed=rep)
+        for n in args.samples:
+            for variant in VARIANTS:
+                LP.remove_light_portals()
+                if rects[variant]:
+                    LP.build_light_portals(scene, rects[variant])
+                img, sec, cpu = S.render(scene, n, seed=rep)
                 err = S.rmse(img, ref)
-                writer.writerow([name, world, rep, variant, n, f"{sec:.3f}", f"{err:.5f}"])
-                print(f"  rep {rep} {variant:7s} {n:3d} spp {sec:6.2f} s rmse {err:.4f}", flush=True)
+                writer.writerow([name, world, rep, variant, n, f"{sec:.3f}", f"{cpu:.3f}", f"{err:.5f}"])
+                print(f"  rep {rep} {variant:7s} {n:3d} spp {sec:6.2f} s (cpu {cpu:6.2f}) rmse {err:.4f}",
+                      flush=True)
                 if rep == 0 and n == 16:
                     shots[variant] = img
     return shots, info
 
 
-def equal_time(rows, case, world, base, other):
-    """RMSE ratio base/other at other's times, log-log interpolation of base's curve; per repeat."""
+def equal_time(rows, case, world, base, other, col=5):
+    """RMSE ratio base/other at other's times (column ``col``: 5 wall, 6 CPU seconds), log-log
+    interpolation of base's curve, per repeat."""
     out = []
     for rep in sorted({r[2] for r in rows}):
         def curve(v):
-            c = sorted((float(r[5]), float(r[6])) for r in rows if r[:3] == [case, world, rep] and r[3] == v)
+            c = sorted((float(r[col]), float(r[7])) for r in rows if r[:3] == [case, world, rep] and r[3] == v)
             return np.log([x for x, _ in c]), np.log([y for _, y in c])
         bt, be = curve(base)
         ot, oe = curve(other)
@@ -126,7 +124,7 @@ def main(argv=None):
     rows, strips, infos = [], [], {}
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["scene", "world", "repeat", "variant", "samples", "seconds", "rmse"])
+        w.writerow(["scene", "world", "repeat", "variant", "samples", "seconds", "cpu_seconds", "rmse"])
         for name, world in cases:
             shots, info = run_case(name, world, args, w)
             infos[f"{name}/{world}"] = info
@@ -135,13 +133,15 @@ def main(argv=None):
     with open(path) as f:
         rows = [[r[0], r[1], int(r[2])] + r[3:] for r in list(csv.reader(f))[1:]]
     picture.write_png(os.path.join(args.out, "light_portals_renders.png"), np.concatenate(strips, 0))
-    summary = {"refusals": refusals(), "product": infos, "equal_time": {}}
+    summary = {"refusals": refusals(), "product": infos, "equal_time": {},
+               "machine": "2 cores shared with other jobs (loaded); renders on 1 thread"}
     for name, world in cases:
         for other in ("product", "hand"):
-            r = equal_time(rows, name, world, "none", other)
-            summary["equal_time"][f"{name}/{world}: none/{other}"] = r
-            print(f"{name}/{world}: RMSE(no portals) / RMSE({other}) at equal time, per repeat: "
-                  + "; ".join(", ".join(f"{x:.2f}" for x in rep) for rep in r))
+            for col, clock in ((5, "wall"), (6, "cpu")):
+                r = equal_time(rows, name, world, "none", other, col)
+                summary["equal_time"][f"{name}/{world}: none/{other}, {clock}"] = r
+                print(f"{name}/{world}: RMSE(none) / RMSE({other}) at equal {clock} time, per repeat: "
+                      + "; ".join(", ".join(f"{x:.2f}" for x in rep) for rep in r))
     with open(os.path.join(args.out, "light_portals_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print(json.dumps(summary["refusals"], indent=1))

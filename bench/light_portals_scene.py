@@ -90,20 +90,24 @@ def configure(scene, samples, *, size=(96, 72), seed=0, threads=1):
 
 
 def render(scene, samples, **kw):
-    """Render; returns (linear RGB float array (h, w, 3), wall seconds of the render call)."""
+    """Render; returns (linear RGB float array (h, w, 3), wall seconds, CPU seconds of the call).
+
+    The CPU seconds are those of this process (all its render threads): steadier than the wall
+    clock on a machine shared with other jobs.
+    """
     configure(scene, samples, **kw)
     fd, path = tempfile.mkstemp(suffix=".exr")
     os.close(fd)
     scene.render.filepath = path
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     bpy.ops.render.render(write_still=True)
-    seconds = time.perf_counter() - t
+    seconds, cpu = time.perf_counter() - t, time.process_time() - c
     img = bpy.data.images.load(path)
     w, h = img.size
     px = np.array(img.pixels[:], np.float32).reshape(h, w, 4)[::-1, :, :3]
     bpy.data.images.remove(img)
     os.remove(path)
-    return px, seconds
+    return px, seconds, cpu
 
 
 def rmse(a, b):

@@ -125,7 +125,7 @@ def world_gives_light(scene) -> bool:
     if world is None:
         return False
     nt = world.node_tree
-    if nt is None or not getattr(world, "use_nodes", True):
+    if nt is None:
         return max(world.color) > 0
     for node in nt.nodes:
         if node.type != "BACKGROUND" or not any(link.to_node.type == "OUTPUT_WORLD" for out in node.outputs

@@ -4,10 +4,13 @@ Two kinds of check: on voxel rooms built hole by hole (the oracle: the hole's vo
 construction), and on the daylit sample scenes against the generator's exact rectangles.
 """
 
+import doctest
+
 import numpy as np
 import pytest
 
 import core
+import core.light_portals
 from core import sample_daylit as sd
 from core.light_portals import LightPortals, light_portals, light_portals_of
 
@@ -179,3 +182,17 @@ def test_bad_input_is_refused_in_words(kw, words):
     pos = [args.pop(k) for k in ("labels", "solid", "portals", "origin", "voxel_size")]
     with pytest.raises(ValueError, match=words):
         light_portals(*pos, **args)
+
+
+def test_docstring_example_runs():
+    result = doctest.testmod(core.light_portals)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def test_exterior_given_as_region_labels_is_the_default_for_padding_air():
+    solid, holes = _room(np.random.default_rng(8), n_holes=2)
+    res = core.analyze(solid, border="empty")
+    default = light_portals(res.labels, solid, res.portals, np.zeros(3), 1.0)
+    given = light_portals(res.labels, solid, res.portals, np.zeros(3), 1.0, exterior=default.exterior_labels)
+    assert [r.centre.tolist() for r in given.exterior] == [r.centre.tolist() for r in default.exterior]
+    assert len(given.exterior) == len(holes)

@@ -1,0 +1,120 @@
+"""Light portals in Blender (openportals_addon/light_portals.py), against the real bpy 5.0.1.
+
+The glue module is imported directly from the repository (bpy first), not from the installed
+extension zip: the operator is not registered by the add-on yet, so the test registers it.
+"""
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+from bench import light_portals_scene as S  # noqa: E402  (the benchmark's scene builder)
+from core import samples  # noqa: E402
+from core import sample_daylit as sd  # noqa: E402
+from openportals_addon import light_portals as LP  # noqa: E402
+from openportals_addon.run import OpenPortalsError  # noqa: E402
+
+
+def _names():
+    return {k: sorted(x.name for x in getattr(bpy.data, k)) for k in ("objects", "lights", "collections")}
+
+
+def _portal_objects():
+    coll = bpy.data.collections.get(LP.COLLECTION)
+    return [] if coll is None else list(coll.objects)
+
+
+@pytest.fixture
+def daylit():
+    sample = sd.daylit()
+    return sample, S.build(sample, world="uniform")
+
+
+def test_one_portal_light_per_opening_facing_the_room(daylit):
+    sample, scene = daylit
+    objs, found = LP.make_light_portals(bpy.context, scene)
+    assert len(objs) == len(sd.EXTERIOR["daylit"]) == len(_portal_objects())
+    assert bpy.data.collections[LP.COLLECTION].name in [c.name for c in scene.collection.children]
+    areas = sorted(np.prod([2 * np.linalg.norm(x) for x in sd.passage_rectangle(sample, n)[2:]])
+                   for n in sd.EXTERIOR["daylit"])
+    made = sorted(o.data.size * o.data.size_y for o in objs)
+    for a, m in zip(areas, made):
+        assert abs(m - a) / a < 0.4, (areas, made)   # within a voxel per side at resolution 128
+    for ob in objs:
+        assert ob.type == "LIGHT" and ob.data.type == "AREA" and ob.data.shape == "RECTANGLE"
+        assert ob.data.cycles.is_portal
+        assert ob.get("openportals") and ob.data.get("openportals")
+        m = np.array(ob.matrix_world)
+        emits = -m[:3, 2]                                   # an area light emits along its local -Z
+        probe = m[:3, 3] + 0.3 * emits / np.linalg.norm(emits)
+        lo, hi = sample.areas["main_room"]
+        assert np.all(probe > lo) and np.all(probe < hi), (ob.name, probe)
+
+
+def test_rerun_replaces_the_lights(daylit):
+    _, scene = daylit
+    LP.make_light_portals(bpy.context, scene)
+    first = _names()
+    LP.make_light_portals(bpy.context, scene)
+    assert _names() == first
+    assert sum(c.name.startswith(LP.COLLECTION) for c in bpy.data.collections) == 1
+
+
+def test_a_failure_leaves_the_scene_untouched(daylit, monkeypatch):
+    _, scene = daylit
+    LP.make_light_portals(bpy.context, scene)
+    before = _names()
+    calls = []
+    real = LP.portal_matrix
+
+    def failing(*a):
+        calls.append(1)
+        if len(calls) == 3:
+            raise RuntimeError("boom")
+        return real(*a)
+
+    monkeypatch.setattr(LP, "portal_matrix", failing)
+    with pytest.raises(RuntimeError):
+        LP.make_light_portals(bpy.context, scene)
+    assert _names() == before
+    assert len(_portal_objects()) == len(sd.EXTERIOR["daylit"])
+
+
+@pytest.mark.parametrize("sample, world, words", [
+    (samples.ajar_door(), "uniform", "No opening to the world"),
+    (sd.daylit(), "black", "gives no light"),
+])
+def test_refused_where_the_world_cannot_light_the_room(sample, world, words):
+    scene = S.build(sample, world=world, lamp=True)
+    before = _names()
+    with pytest.raises(OpenPortalsError, match=words):
+        LP.make_light_portals(bpy.context, scene)
+    assert _names() == before
+
+
+def test_the_operator_makes_lights_and_refuses_a_closed_scene(daylit):
+    bpy.utils.register_class(LP.OPENPORTALS_OT_light_portals)
+    try:
+        assert bpy.ops.openportals.light_portals() == {"FINISHED"}
+        assert len(_portal_objects()) == len(sd.EXTERIOR["daylit"])
+        S.build(samples.ajar_door(), world="uniform")
+        before = _names()
+        with pytest.raises(RuntimeError, match="No opening to the world"):  # an ERROR report, from Python
+            bpy.ops.openportals.light_portals()
+        assert _names() == before
+    finally:
+        bpy.utils.unregister_class(LP.OPENPORTALS_OT_light_portals)
+
+
+def test_portals_lower_the_error_at_equal_samples(daylit):
+    sample, scene = daylit
+    kw = dict(size=(64, 48), threads=2)
+    LP.build_light_portals(scene, [sd.passage_rectangle(sample, n) for n in sd.EXTERIOR["daylit"]])
+    ref, *_ = S.render(scene, 256, seed=99, **kw)
+    LP.make_light_portals(bpy.context, scene)
+    with_portals, *_ = S.render(scene, 16, seed=0, **kw)
+    LP.remove_light_portals()
+    assert not _portal_objects()
+    without, *_ = S.render(scene, 16, seed=0, **kw)
+    assert S.rmse(with_portals, ref) < 0.8 * S.rmse(without, ref)
