@@ -193,7 +193,7 @@ def _opening(sc, axis, s, ids):
     if hi.world != lo.world:
         inner, outer, inward = (hi, lo, 1) if lo.world else (lo, hi, -1)
         plane = inner.last + 0.5  # the inner face lies in the wall's last voxel, as a jamb's does
-        rect = _rectangle(axis, plane, inner.pix, sc.origin, sc.vs, inward)
+        rect = _rectangle(axis, plane, pix, sc.origin, sc.vs, inward)  # the narrowest section: least leaky
         return "exterior", rect, (label(inner), label(outer))
     rect = _rectangle(axis, (hi.last + lo.last + 1) / 2, pix, sc.origin, sc.vs, 1)
     return "interior", rect, (label(lo), label(hi))

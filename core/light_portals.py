@@ -215,23 +215,32 @@ def light_portals(labels, solid, portals, origin, voxel_size, *, min_size=None, 
             skipped += 1
             continue
         out[kind].append(lp)
-    return LightPortals(tuple(_dedupe(out["exterior"])), tuple(_dedupe(out["interior"])),
+    return LightPortals(tuple(_dedupe(out["exterior"], vs)), tuple(_dedupe(out["interior"], vs)),
                         tuple(int(x) for x in np.flatnonzero(is_ext)), skipped)
 
 
-def _dedupe(rects):
-    """Merge rectangles found twice (from two clusters, on two slices of one tunnel)."""
+def _inside(point, r):
+    """Whether ``point`` lies within rectangle ``r`` across its two lateral axes."""
+    ext = np.abs(r.u) + np.abs(r.v)
+    return all(abs(point[b] - r.centre[b]) <= ext[b] for b in range(3) if b != r.axis)
+
+
+def _dedupe(rects, vs):
+    """One rectangle per hole: of two on one axis, within two voxels of one plane, where one
+    holds the other's centre (one tunnel found twice, or a wall's hollow that holds its
+    windows), the smaller is kept with the portals of both."""
     kept = []
-    for r in sorted(rects, key=lambda r: -r.area):
-        twin = next((j for j, k in enumerate(kept) if k.axis == r.axis and np.allclose(k.normal, r.normal)
-                     and np.allclose(k.centre, r.centre, atol=1e-9)), None)
+    for r in sorted(rects, key=lambda r: r.area):
+        twin = next((j for j, k in enumerate(kept) if k.axis == r.axis
+                     and abs(k.centre[r.axis] - r.centre[r.axis]) <= 2 * vs
+                     and (_inside(k.centre, r) or _inside(r.centre, k))), None)
         if twin is None:
             kept.append(r)
         else:
             k = kept[twin]
             kept[twin] = LightPortal(k.centre, k.normal, k.u, k.v, k.area, k.axis,
                                      tuple(sorted(set(k.portals) | set(r.portals))), k.regions)
-    return kept
+    return sorted(kept, key=lambda r: -r.area)
 
 
 def light_portals_of(res, grid, **kw) -> LightPortals:

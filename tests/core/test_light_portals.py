@@ -106,10 +106,12 @@ def test_a_closed_room_has_no_opening_and_a_doorway_between_rooms_is_interior():
     assert len(_match(lp.interior, 0, (mid, 8, 3), (mid + 2, 13, 14), 1)) == 1
 
 
-@pytest.fixture(scope="module", params=sd.DAYLIT_NAMES)
+@pytest.fixture(scope="module", params=[(n, r) for n in sd.DAYLIT_NAMES for r in (64, 96, 128, 192)],
+                ids=lambda p: f"{p[0]}-{p[1]}")
 def daylit(request):
-    sample = sd.daylit_scene(request.param)
-    grid = core.voxelize(sample.vertices, sample.triangles, resolution=128)
+    name, resolution = request.param
+    sample = sd.daylit_scene(name)
+    grid = core.voxelize(sample.vertices, sample.triangles, resolution=resolution)
     res = core.analyze(grid.solid, border="empty")
     return sample, grid, res, light_portals_of(res, grid)
 
@@ -147,11 +149,12 @@ def test_interior_doors_are_not_openings_to_the_world(daylit):
         axis = int(np.flatnonzero(n)[0])
         near = [r for r in lp.exterior if r.axis == axis and np.all(np.abs(r.centre - c) <= 0.5)]
         assert near == [], (name, near)
-        # ... but an interior opening across the same doorway (lateral fit within a voxel)
+        # ... but an interior opening through it: inside the doorway within a voxel (the leaf of a
+        # door ajar may narrow it to the gap beside the leaf)
         lateral = [b for b in range(3) if b != axis]
-        assert any(r.axis == axis and np.all(np.abs(r.centre[lateral] - c[lateral]) <= vs)
-                   and np.all(np.abs((np.abs(r.u) + np.abs(r.v))[lateral] - np.abs(u + v)[lateral]) <= vs)
-                   for r in lp.interior), (name, lp.interior)
+        half = (np.abs(u) + np.abs(v))[lateral]
+        assert any(r.axis == axis and np.all(np.abs(r.centre - c)[lateral] + (np.abs(r.u) + np.abs(r.v))[lateral]
+                                              <= half + vs) for r in lp.interior), (name, lp.interior)
 
 
 def test_min_size_skips_the_small_window():
