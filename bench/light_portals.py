@@ -106,8 +106,8 @@ def refusals():
     return out
 
 
-def tonemap(img):
-    return (np.clip(img, 0, 1) ** (1 / 2.2) * 255).astype(np.uint8)
+def tonemap(img, exposure=1.0):
+    return (np.clip(img * exposure, 0, 1) ** (1 / 2.2) * 255).astype(np.uint8)
 
 
 def main(argv=None):
@@ -128,7 +128,9 @@ def main(argv=None):
         for name, world in cases:
             shots, info = run_case(name, world, args, w)
             infos[f"{name}/{world}"] = info
-            strips.append(np.concatenate([tonemap(shots[k]) for k in ("none", "product", "hand", "reference")], 1))
+            exposure = 0.3 / max(float(np.median(shots["reference"])), 1e-6)  # the sky texture is dim
+            strips.append(np.concatenate([tonemap(shots[k], exposure) for k in ("none", "product", "hand",
+                                                                                 "reference")], 1))
             f.flush()
     with open(path) as f:
         rows = [[r[0], r[1], int(r[2])] + r[3:] for r in list(csv.reader(f))[1:]]
