@@ -14,6 +14,7 @@ import numpy as np
 
 WIDENS = 2.0  # a section this many times the opening's area is a room (or the world), not the hole
 RING, WALLED = 2, 0.8  # an opening is in a wall: this share of the RING voxels around it are wall
+AROUND = 4  # ... and its two sides do not meet within this many voxels around it
 
 
 class _Slices:
@@ -174,6 +175,38 @@ def _walled(empty2, sec):
     return float(solid[band].sum()) / max(1, int(band.sum()))
 
 
+def _separates(sc, axis, s, sec, hi, lo):
+    """Whether closing section ``sec`` parts its two sides within a box around the tunnel.
+
+    The box spans the tunnel and its first wide slices along ``axis`` and the section plus
+    AROUND pixels on each side across it: a hole in a wall parts them there, the gap under a
+    table does not (the room goes round it, past its thin top and legs); a neighbouring window
+    farther than AROUND pixels away cannot join them.
+    """
+    if hi.wide < 0 or lo.wide < 0:
+        return True  # one side is the grid's edge: the world
+    (i0, j0), (i1, j1) = np.argwhere(sec).min(0), np.argwhere(sec).max(0) + 1
+    m = AROUND
+    box = [slice(None)] * 3
+    b, c = _lateral(axis)
+    box[axis] = slice(lo.wide, hi.wide + 1)
+    box[b] = slice(max(0, i0 - m), i1 + m)
+    box[c] = slice(max(0, j0 - m), j1 + m)
+    local = np.array(sc.slices.empty[tuple(box)])
+    cut = [slice(None)] * 3
+    cut[axis] = s - lo.wide
+    local[tuple(cut)] &= ~sec[box[b], box[c]]
+    parts = cc3d.connected_components(local, connectivity=6)
+    sides = []
+    for side, t in ((hi, hi.wide - lo.wide), (lo, 0)):
+        sl = np.take(parts, t, axis=axis)
+        pi, pj = side.pix[0] - box[b].start, side.pix[1] - box[c].start
+        keep = (pi >= 0) & (pi < sl.shape[0]) & (pj >= 0) & (pj < sl.shape[1])
+        ids = sl[pi[keep], pj[keep]]
+        sides.append(set(ids[ids > 0].tolist()))
+    return not (sides[0] & sides[1])
+
+
 def _opening(sc, axis, s, ids):
     """Measure the opening found at section ``ids`` of slice ``s``: (kind, rect, regions) or None."""
     sec = np.isin(sc.slices.get(axis, s)[0], ids)
@@ -184,6 +217,8 @@ def _opening(sc, axis, s, ids):
     hi, lo = _walk(sc, axis, s, pix, reach), _walk(sc, axis, s, pix, -reach)
     if not (hi.open and lo.open):
         return None  # a dead end, or no widening: not a passage between two spaces
+    if not _separates(sc, axis, s, sec, hi, lo):
+        return None  # the two sides meet around it nearby: a frame standing in a room
     if hi.world and lo.world:  # both reach the world's border: the side with more exterior labels
         vh, vl = _world_votes(sc, axis, hi), _world_votes(sc, axis, lo)
         if vh == vl:

@@ -144,6 +144,7 @@ def test_sample_windows_and_doors_match_the_generator(daylit):
 def test_interior_doors_are_not_openings_to_the_world(daylit):
     sample, grid, res, lp = daylit
     vs = grid.voxel_size
+    assert len(lp.interior) == len(sd.INTERIOR[sample.name]), lp.interior   # not the table's legs
     for name in sd.INTERIOR[sample.name]:
         c, n, u, v = sd.passage_rectangle(sample, name)
         axis = int(np.flatnonzero(n)[0])
