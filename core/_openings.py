@@ -227,8 +227,13 @@ def _opening(sc, axis, s, ids):
     label = (lambda sd: _majority(sc.labels_at(axis, sd.wide, sd.pix)) if sd.wide >= 0 else 0)
     if hi.world != lo.world:
         inner, outer, inward = (hi, lo, 1) if lo.world else (lo, hi, -1)
-        plane = inner.last + 0.5  # the inner face lies in the wall's last voxel, as a jamb's does
-        rect = _rectangle(axis, plane, pix, sc.origin, sc.vs, inward)  # the narrowest section: least leaky
+        # A window: on the wall's inner face (it lies in the wall's last voxel, as a jamb's
+        # does), sized by the narrowest section (the least leaky). A shaft deeper than it is
+        # wide (a court open to the sky): at its mouth, where the world comes in, sized there.
+        end, sec_pix = inner, pix
+        if abs(hi.last - lo.last) + 1 > min(np.ptp(pix[0]), np.ptp(pix[1])) + 1:
+            end, sec_pix = outer, outer.pix
+        rect = _rectangle(axis, end.last + 0.5, sec_pix, sc.origin, sc.vs, inward)
         return "exterior", rect, (label(inner), label(outer))
     rect = _rectangle(axis, (hi.last + lo.last + 1) / 2, pix, sc.origin, sc.vs, 1)
     return "interior", rect, (label(lo), label(hi))

@@ -215,7 +215,7 @@ def light_portals(labels, solid, portals, origin, voxel_size, *, min_size=None, 
             skipped += 1
             continue
         out[kind].append(lp)
-    return LightPortals(tuple(_dedupe(out["exterior"], vs)), tuple(_dedupe(out["interior"], vs)),
+    return LightPortals(tuple(_dedupe(out["exterior"], vs, worldward=True)), tuple(_dedupe(out["interior"], vs)),
                         tuple(int(x) for x in np.flatnonzero(is_ext)), skipped)
 
 
@@ -225,15 +225,22 @@ def _inside(point, r):
     return all(abs(point[b] - r.centre[b]) <= ext[b] for b in range(3) if b != r.axis)
 
 
-def _dedupe(rects, vs):
-    """One rectangle per hole: of two on one axis, within two voxels of one plane, where one
-    holds the other's centre (one tunnel found twice, or a wall's hollow that holds its
-    windows), the smaller is kept with the portals of both."""
+def _twins(k, r, vs):
+    """One hole found twice: one axis, one holding the other's centre, and within two voxels
+    of one plane (a tunnel found from two clusters, a wall's hollow that holds its windows) or,
+    facing the same way, anywhere along it (a shaft measured at its foot and at its mouth)."""
+    if k.axis != r.axis or not (_inside(k.centre, r) or _inside(r.centre, k)):
+        return False
+    return abs(k.centre[r.axis] - r.centre[r.axis]) <= 2 * vs or np.allclose(k.normal, r.normal)
+
+
+def _dedupe(rects, vs, worldward=False):
+    """One rectangle per hole: of twins, the smaller is kept with the portals of both; with
+    ``worldward`` (openings to the world) the one nearest the world (along -normal) first."""
+    order = sorted(rects, key=lambda r: ((float(np.dot(r.centre, r.normal)) // vs) if worldward else 0, r.area))
     kept = []
-    for r in sorted(rects, key=lambda r: r.area):
-        twin = next((j for j, k in enumerate(kept) if k.axis == r.axis
-                     and abs(k.centre[r.axis] - r.centre[r.axis]) <= 2 * vs
-                     and (_inside(k.centre, r) or _inside(r.centre, k))), None)
+    for r in order:
+        twin = next((j for j, k in enumerate(kept) if _twins(k, r, vs)), None)
         if twin is None:
             kept.append(r)
         else:

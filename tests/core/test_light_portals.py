@@ -200,3 +200,18 @@ def test_exterior_given_as_region_labels_is_the_default_for_padding_air():
     given = light_portals(res.labels, solid, res.portals, np.zeros(3), 1.0, exterior=default.exterior_labels)
     assert [r.centre.tolist() for r in given.exterior] == [r.centre.tolist() for r in default.exterior]
     assert len(given.exterior) == len(holes)
+
+
+def test_a_shaft_open_to_the_sky_gets_its_portal_at_the_mouth():
+    solid = np.zeros((24, 24, 34), bool)
+    solid[1:23, 1:23, 1:20] = True
+    solid[3:21, 3:21, 3:18] = False            # the room; its ceiling is z = 18..19
+    solid[7:15, 7:15, 20:30] = True            # a chimney on the roof ...
+    solid[9:13, 9:13, 18:30] = False           # ... and its 4 x 4 shaft, 12 voxels deep
+    res = core.analyze(solid, border="empty")
+    lp = light_portals(res.labels, solid, res.portals, np.zeros(3), 1.0)
+    assert len(lp.exterior) == 1
+    r = lp.exterior[0]
+    assert r.axis == 2 and r.normal[2] == -1.0              # facing down, into the room
+    assert abs(r.centre[2] - 30) <= 1.0                      # at the mouth, not the foot (18)
+    assert len(_match(lp.exterior, 2, (9, 9, 29), (13, 13, 30), -1)) == 1
