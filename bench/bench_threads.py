@@ -63,7 +63,7 @@ def main(argv=None) -> None:
     solid.astype(np.uint8).tofile(grid)
     exe, exe_omp = bench_core.build_reference(), bench_core.build_reference(openmp=True)
     reps = []
-    for i in range(a.repeat):
+    for _ in range(a.repeat):
         rep = one_repetition(grid, solid.shape, work, a.threads, exe, exe_omp)
         print(json.dumps(rep), flush=True)
         reps.append(rep)

@@ -11,6 +11,8 @@ data, in the order it flows:
   :func:`analyze`, whose :class:`AnalysisResult` knows its grid's frame in the world;
 - :mod:`core.rays` - Section 4: routes, :func:`sample_rays` (local or through portals, with
   solid-angle pdfs), :func:`trace_outcomes`, :func:`check_passage`;
+- :mod:`core.lights` - the openings to the world as rectangles for a renderer's light
+  portals (:func:`light_portals`);
 - :mod:`core.io` - polygons in world units, PLY, the JSON region graph, pictures;
 - :mod:`core.scenes` - the sample scenes as plain arrays.
 
@@ -38,6 +40,7 @@ from .analysis import (
 )
 from .budget import estimate_bytes, suggest_resolution
 from .extract import Cancelled, Extraction, Job, extract
+from .lights import LightPortal, LightPortals, light_portals
 from .rays import (
                        OUTCOMES,
                        PassageClosedWarning,
@@ -63,6 +66,8 @@ __all__ = [
     # rays
     "OUTCOMES", "PassageClosedWarning", "RayOutcomes", "Rays", "ShadowWarning", "check_passage",
     "reaches_box", "route", "sample_rays", "trace_outcomes",
+    # light portals
+    "LightPortal", "LightPortals", "light_portals",
     # the pipeline
     "Cancelled", "Extraction", "Job", "Settings", "budget", "estimate_bytes", "extract", "scenes",
     "suggest_resolution",

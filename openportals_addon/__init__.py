@@ -8,7 +8,7 @@ lives in the core (``from .. import core``: the repository root is the extension
 
 import bpy
 
-from . import cli, operators, panels, properties
+from . import cli, light_portals, operators, panels, properties
 
 _cli_handle = None
 
@@ -19,6 +19,7 @@ def register():
         return  # already registered
     properties.register()
     operators.register()
+    light_portals.register()
     panels.register()
     if hasattr(bpy.utils, "register_cli_command"):
         _cli_handle = bpy.utils.register_cli_command("openportals", cli.cli_handler)
@@ -32,5 +33,6 @@ def unregister():
         bpy.utils.unregister_cli_command(_cli_handle)
         _cli_handle = None
     panels.unregister()
+    light_portals.unregister()
     operators.unregister()
     properties.unregister()

@@ -1,4 +1,5 @@
-"""The command line: ``blender -b scene.blend -c openportals extract --resolution 128 --out DIR``.
+"""The command line: ``blender -b scene.blend -c openportals extract --resolution 128 --out DIR``,
+and ``blender -b in.blend -c openportals light-portals --out out.blend``.
 
 The same :func:`main` runs under the ``bpy`` module (``python -m tools.openportals ...``), and
 :func:`extract` / :func:`demo` are the Python functions behind it. Everything the arguments say
@@ -16,7 +17,7 @@ import time
 import bpy
 
 from .. import core
-from . import export, operators, render, sample_scene
+from . import export, light_portals, operators, render, sample_scene
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 
@@ -30,7 +31,7 @@ def _parser():
                                 "(Noel & Biri, ISMM 2015).")
     sub = p.add_subparsers(dest="cmd", required=True)
 
-    def common(sp):
+    def sizes(sp):
         sp.add_argument("--blend", help="open this .blend first (default: the file Blender has loaded)")
         sp.add_argument("--scene", help="scene name (default: the active scene)")
         size = sp.add_mutually_exclusive_group()
@@ -39,10 +40,13 @@ def _parser():
         size.add_argument("--narrowest-opening", type=float, metavar="WIDTH",
                           help="choose the resolution that keeps an opening this wide open (scene units, > 0)")
         sp.add_argument("--budget-mb", type=float, help="memory budget in MB (> 0)")
-        sp.add_argument("--border", choices=["empty", "solid"])
         sp.add_argument("--labeling", choices=["forest", "opening"])
         sp.add_argument("--collection", help="only the objects of this collection")
         sp.add_argument("--bounds", help="name of an object whose bounding box is the grid")
+
+    def common(sp):
+        sizes(sp)
+        sp.add_argument("--border", choices=["empty", "solid"])
         sp.add_argument("--out", required=True, help="output directory")
         sp.add_argument("--formats", default="ply,json,gltf", help="comma separated: " + ",".join(export.FORMATS))
         sp.add_argument("--save", metavar="BLEND", help="save the scene with the results to this .blend")
@@ -55,6 +59,11 @@ def _parser():
     de.add_argument("--samples", type=int, default=16, help="Cycles samples (denoising off)")
     de.add_argument("--engine", default="CYCLES", choices=["CYCLES", "BLENDER_EEVEE", "BLENDER_WORKBENCH"])
     de.add_argument("--size", default="800x500", help="picture size WxH")
+    lp = sub.add_parser("light-portals", help="add Cycles light portals over the openings to the world and "
+                        "save a copy of the scene")
+    sizes(lp)
+    lp.add_argument("--min-size", type=float, help="skip openings with a side shorter than this (scene units)")
+    lp.add_argument("--out", required=True, metavar="BLEND", help="the .blend to write (a copy, with the portals)")
     return p
 
 
@@ -73,7 +82,7 @@ def overrides_of(a) -> dict:
             raise UsageError(f"--budget-mb must be a positive number of MB (> 0); got {a.budget_mb:g}")
         ov["max_bytes"] = int(a.budget_mb * 2**20)
     for key in ("border", "labeling"):
-        if getattr(a, key) is not None:
+        if getattr(a, key, None) is not None:
             ov[key] = getattr(a, key)
     try:
         core.Settings(**ov)
@@ -89,6 +98,13 @@ def _formats(text) -> tuple:
     if bad:
         raise UsageError(f"unknown format(s) {', '.join(bad)} for --formats; choose from {', '.join(export.FORMATS)}")
     return formats
+
+
+def check_out_blend(path):
+    """``light-portals --out``: a .blend file whose folder can be written."""
+    if not path.lower().endswith(".blend"):
+        raise UsageError(f"--out must name a .blend file to write; got {path!r}")
+    check_out(os.path.dirname(os.path.abspath(path)))
 
 
 def check_out(path):
@@ -206,6 +222,8 @@ def demo(out_dir, blend=None, engine="CYCLES", samples=16, size=(800, 500), **ov
 def _run(a) -> dict:
     """Check every argument, then do the work; returns {name: path}."""
     ov = overrides_of(a)
+    if a.cmd == "light-portals":
+        return _light_portals(a, ov)
     formats = _formats(a.formats)
     if a.cmd == "demo":
         try:
@@ -216,15 +234,32 @@ def _run(a) -> dict:
                              f"{a.samples}") from exc
     check_out(a.out)
     if a.cmd == "extract":
-        if a.blend:
-            open_blend(a.blend)
-        else:
-            check_opened(requested_blend())
+        _open(a)
         _, paths = extract(a.out, _scene(a.scene), formats=formats, render_png=a.render, save=a.save,
                            collection=a.collection, bounds=a.bounds, **ov)
         return paths
     return demo(a.out, blend=a.blend, engine=a.engine, samples=a.samples, size=size, formats=formats,
                 save=a.save, collection=a.collection, bounds=a.bounds, **ov)
+
+
+def _light_portals(a, ov) -> dict:
+    if a.min_size is not None and not a.min_size >= 0:
+        raise UsageError(f"--min-size must be a length >= 0; got {a.min_size:g}")
+    check_out_blend(a.out)
+    _open(a)
+    scene = _scene(a.scene)
+    apply_choices(scene, a.collection, a.bounds)
+    objs, found = light_portals.make_light_portals(bpy.context, scene, min_size=a.min_size, **ov)
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(a.out), copy=True)
+    print(f"OpenPortals: {len(objs)} light portal(s), {len(found.interior)} interior opening(s) not used")
+    return {"blend": a.out}
+
+
+def _open(a):
+    if a.blend:
+        open_blend(a.blend)
+    else:
+        check_opened(requested_blend())
 
 
 def main(argv=None) -> int:

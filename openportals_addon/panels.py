@@ -37,6 +37,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
             self.layout.prop(wm, "openportals_progress", text=f"{wm.openportals_stage.title()} (Esc cancels)",
                              slider=True)
         self.layout.operator("openportals.extract", icon="VIEW_PERSPECTIVE")
+        self.layout.operator("openportals.light_portals", icon="LIGHT_AREA")
         self.layout.operator("openportals.export", icon="EXPORT")
 
 

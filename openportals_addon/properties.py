@@ -8,7 +8,6 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, Po
 
 from .. import core
 
-
 #: The extension's package (``bl_ext.<repo>.openportals``): what Blender keys its preferences by.
 PACKAGE = __package__.rpartition(".")[0]
 

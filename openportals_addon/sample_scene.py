@@ -39,13 +39,43 @@ def _look_at_euler(eye, target):
     return (math.pi / 2 + pitch, 0.0, yaw)
 
 
-def build(scene, sample, collection=None):
-    """Make ``sample``'s parts, camera and light in ``scene``; returns the mesh objects.
+def set_world(scene, kind="uniform", strength=1.0):
+    """Give ``scene`` a new world: a uniform white sky (``"uniform"``), a Sky Texture (``"sky"``)
+    or black (``"black"``)."""
+    world = bpy.data.worlds.new(f"World {kind}")
+    scene.world = world
+    if world.node_tree is None:  # Blender < 5 makes worlds without nodes
+        world.use_nodes = True
+    nt = world.node_tree
+    bg = next(n for n in nt.nodes if n.type == "BACKGROUND")
+    if kind == "black":
+        bg.inputs["Strength"].default_value = 0.0
+    elif kind == "uniform":
+        bg.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+        bg.inputs["Strength"].default_value = strength
+    elif kind == "sky":
+        sky = nt.nodes.new("ShaderNodeTexSky")
+        kinds = {i.identifier for i in sky.bl_rna.properties["sky_type"].enum_items}
+        sky.sky_type = "HOSEK_WILKIE" if "HOSEK_WILKIE" in kinds else "NISHITA"
+        sky.sun_direction = (0.3, -0.6, 0.74)   # the sun above the south windows
+        nt.links.new(sky.outputs["Color"], bg.inputs["Color"])
+        bg.inputs["Strength"].default_value = strength
+    else:
+        raise ValueError(f"unknown world {kind!r}; choose uniform, sky or black")
+    return world
 
-    The scene keeps the sample's name and parameters (custom properties) so a reader can
-    rebuild it, and the narrowest passage's width, which the command line's demo uses to choose
-    a resolution that keeps it open.
+
+def build(scene, sample, collection=None, *, lamp=None, world=None):
+    """Make ``sample``'s parts, camera and its lamp or sky in ``scene``; returns the mesh objects.
+
+    ``lamp`` (default: unless the sample is lit by the sky) adds its point light; ``world``
+    (default: ``"uniform"`` for a sample lit by the sky, else the scene's world is left alone)
+    sets the world (:func:`set_world`). The scene keeps the sample's name and parameters
+    (custom properties) so a reader can rebuild it, and the narrowest passage's width, which
+    the command line's demo uses to choose a resolution that keeps it open.
     """
+    lamp = not sample.world if lamp is None else lamp
+    world = ("uniform" if sample.world else None) if world is None else world
     coll = collection or scene.collection
     obs = [add_mesh(p.name, p.vertices, p.triangles, coll) for p in sample.parts]
     cam_data = bpy.data.cameras.new("Camera")
@@ -55,12 +85,15 @@ def build(scene, sample, collection=None):
     cam.rotation_euler = _look_at_euler(sample.camera, sample.camera_target)
     coll.objects.link(cam)
     scene.camera = cam
-    light_data = bpy.data.lights.new("Light", type="POINT")
-    light_data.energy = 500.0
-    light_data.shadow_soft_size = 0.1
-    light = bpy.data.objects.new("Light", light_data)
-    light.location = tuple(sample.light)
-    coll.objects.link(light)
+    if lamp:
+        light_data = bpy.data.lights.new("Light", type="POINT")
+        light_data.energy = 500.0
+        light_data.shadow_soft_size = 0.1
+        light = bpy.data.objects.new("Light", light_data)
+        light.location = tuple(sample.light)
+        coll.objects.link(light)
+    if world:
+        set_world(scene, world)
     scene["openportals_sample"] = sample.name
     scene["openportals_params"] = repr(sample.params)
     if sample.narrowest_passage:

@@ -1,4 +1,4 @@
-"""Write the sample scenes (core/samples.py) as compressed .blend files with a camera and a light.
+"""Write the sample scenes (core/scenes) as compressed .blend files with a camera and a light or a sky.
 
     python -m tools.make_sample_blends [--out sample_blends] [--only ajar_door ...]
     tools/blender_root.sh exec blender -b --factory-startup --python tools/make_sample_blends.py -- [--out ...]
@@ -34,10 +34,19 @@ def _load(name, path):
     return module
 
 
-samples = _load("openportals_samples", "core/scenes/samples.py")
+def _load_package(name, path):
+    spec = importlib.util.spec_from_file_location(name, os.path.join(_ROOT, *path.split("/"), "__init__.py"),
+                                                  submodule_search_locations=[os.path.join(_ROOT, *path.split("/"))])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
 
 
-def build_blend(scene: samples.SampleScene, path: str) -> str:
+scenes = _load_package("openportals_scenes", "core/scenes")
+
+
+def build_blend(scene, path: str) -> str:
     """Reset Blender to an empty file, build ``scene`` in it and save it compressed to ``path``."""
     import bpy
 
@@ -54,15 +63,15 @@ def build_blend(scene: samples.SampleScene, path: str) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="sample_blends", help="output folder")
-    ap.add_argument("--only", nargs="*", choices=samples.SAMPLE_NAMES, default=None)
+    ap.add_argument("--only", nargs="*", choices=scenes.SAMPLE_NAMES, default=None)
     if argv is None:
         argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
         if "--" not in sys.argv and any(a.endswith(".blend") or a == "--python" for a in sys.argv):
             argv = []  # run inside Blender without our own arguments
     args = ap.parse_args(argv)
-    for name in args.only or samples.SAMPLE_NAMES:
+    for name in args.only or scenes.SAMPLE_NAMES:
         path = os.path.join(args.out, f"{name}.blend")
-        build_blend(samples.sample_scene(name), path)
+        build_blend(scenes.sample_scene(name), path)
         print(f"{path}: {os.path.getsize(path) / 1024:.0f} KiB")
     return 0
 

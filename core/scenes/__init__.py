@@ -1,6 +1,25 @@
 """Scenes as plain arrays: the product's sample scenes (shipped); synthetic grids and an OBJ
-reader for tests and benchmarks (:mod:`.synthetic`, :mod:`.obj`, left out of the extension)."""
+reader for tests and benchmarks (:mod:`.synthetic`, :mod:`.obj`, left out of the extension).
 
-from .samples import SAMPLE_NAMES, SampleScene, sample_scene
+Lamp-lit samples (:mod:`.samples`: the ajar door, the corridor, the church) and samples lit
+only by the sky through their openings (:mod:`.daylit`), one registry: :func:`sample_scene`.
+Every module here needs NumPy alone, so ``tools/make_sample_blends.py`` can load this package
+by path inside a stock Blender.
+"""
+
+from . import daylit, samples
+from .samples import SampleScene
+
+SAMPLE_NAMES = samples.SAMPLE_NAMES + daylit.DAYLIT_NAMES
+_BUILDERS = {**{n: samples.sample_scene for n in samples.SAMPLE_NAMES},
+             **{n: daylit.daylit_scene for n in daylit.DAYLIT_NAMES}}
+
+
+def sample_scene(name: str, **params) -> SampleScene:
+    """Build a sample scene by name (one of :data:`SAMPLE_NAMES`), with optional parameters."""
+    if name not in _BUILDERS:
+        raise ValueError(f"unknown sample scene {name!r}; choose one of {SAMPLE_NAMES}")
+    return _BUILDERS[name](name, **params)
+
 
 __all__ = ["SAMPLE_NAMES", "SampleScene", "sample_scene"]

@@ -63,6 +63,8 @@ class SampleScene:
     params : the keyword arguments the scene was built from (rebuilds it exactly).
     narrowest_passage : float, world width of the narrowest passage that must stay open
         (what :func:`core.suggest_resolution` takes to choose a resolution).
+    world : "" for a scene lit by its lamp (``light``), ``"sky"`` for one lit only by the
+        world through its openings (:mod:`core.scenes.daylit`; no lamp is made).
     """
 
     name: str
@@ -75,6 +77,7 @@ class SampleScene:
     params: dict
     areas: dict = field(default_factory=dict, repr=False)
     narrowest_passage: float = 0.0
+    world: str = ""
 
     @property
     def vertices(self) -> np.ndarray:

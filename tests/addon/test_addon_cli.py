@@ -61,3 +61,23 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path):
     r = _run("tools.openportals", "extract", "--blend", SAMPLE, "--out", str(blocker / "out"), tmp_path=tmp_path)
     assert r.returncode == 2 and "cannot write to the output folder" in r.stderr
     assert "% analyze" not in r.stdout
+
+
+def test_light_portals_command_writes_a_copy_with_the_lights(tmp_path):
+    out = tmp_path / "lit.blend"
+    sample = os.path.join(ROOT, "sample_blends", "daylit.blend")
+    r = _run("tools.openportals", "light-portals", "--blend", sample, "--out", str(out), tmp_path=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "light portal(s)" in r.stdout and out.stat().st_size > 0
+    check = ("import bpy, sys; bpy.ops.wm.open_mainfile(filepath=sys.argv[1]); "
+             "c = bpy.data.collections['OpenPortals Light Portals']; "
+             "print('PORTALS', sum(o.data.cycles.is_portal for o in c.objects))")
+    r = subprocess.run([sys.executable, "-c", check, str(out)], capture_output=True, text=True, timeout=120)
+    assert "PORTALS 4" in r.stdout, r.stderr[-2000:]  # the sample's three windows and front door
+    r = _run("tools.openportals", "light-portals", "--blend", SAMPLE, "--out", str(tmp_path / "x.blend"),
+             tmp_path=tmp_path)
+    assert r.returncode == 1 and "gives no light" in r.stderr  # the ajar door is lit by its lamp alone
+    assert not (tmp_path / "x.blend").exists()
+    r = _run("tools.openportals", "light-portals", "--blend", sample, "--out", str(tmp_path / "x.txt"),
+             tmp_path=tmp_path)
+    assert r.returncode == 2 and ".blend" in r.stderr

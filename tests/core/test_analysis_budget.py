@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scenes import scene_path
 
 import core
 from core import budget
-from scenes import scene_path
 
 ROOT = Path(__file__).resolve().parents[2]
 

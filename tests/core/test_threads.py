@@ -1,7 +1,9 @@
 """core.analyze(threads=...): the same result, bit for bit, for any thread count, and still
 the definitions (brute-force oracles)."""
 
+import grids
 import numpy as np
+import oracles
 import pytest
 
 import core
@@ -10,8 +12,6 @@ import core.analysis.labeling
 import core.analysis.opening
 import core.analysis.parallel
 import core.scenes.synthetic
-import grids
-import oracles
 from core.analysis.parallel import resolve_threads, slabs
 
 
