@@ -48,3 +48,11 @@ __all__ = [
 __all__ += ["RayHits", "RayScene", "VoxelGrid", "estimate_bytes", "keep_reachable", "suggest_resolution", "voxelize"]
 __all__ += ["PassageClosedWarning", "RayOutcomes", "Rays", "check_passage", "leak_report",
             "sample_rays", "samples", "trace_outcomes"]
+
+# --- region hierarchy and watershed labeling (issue 12) ---
+from .hierarchy import DEFAULT_MERGE, RegionHierarchy, cut_hierarchy, passage_radius, region_hierarchy
+from .pipeline import merge_regions
+from .watershed import watershed_labels
+
+__all__ += ["DEFAULT_MERGE", "RegionHierarchy", "cut_hierarchy", "merge_regions", "passage_radius",
+            "region_hierarchy", "watershed_labels"]

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .hierarchy import _face_voxels
+
 
 @dataclass(frozen=True)
 class Portal:
@@ -17,11 +19,15 @@ class Portal:
     faces : (k, 4) int32 array of rows (i, j, k, axis): the 2-face between voxel (i, j, k)
         and its +axis neighbour (Definition 11), in voxel indices.
     area : float, in voxel-face units (one face = 1; multiply by voxel_size**2 for world units).
+    passage_radius : int, the largest Ω found on both sides of one face, in voxels: the radius
+        of the biggest ball that gets through (``core.passage_radius``); 0 when the portals
+        were extracted without an opening map.
     """
 
     regions: tuple
     faces: np.ndarray = field(repr=False)
     area: float
+    passage_radius: int = 0
 
     @property
     def face_count(self) -> int:
@@ -50,12 +56,14 @@ class Region:
         return float(self.voxel_count)
 
 
-def extract_portals(labels: np.ndarray) -> tuple:
+def extract_portals(labels: np.ndarray, opening: np.ndarray | None = None) -> tuple:
     """All opening portals of a labeling, sorted by region pair.
 
     Parameters
     ----------
     labels : (nx, ny, nz) integer array, 0 on S, region labels on E.
+    opening : optional (nx, ny, nz) array, Ω∞; when given, each portal's ``passage_radius``
+        is filled in.
 
     Returns
     -------
@@ -95,9 +103,16 @@ def extract_portals(labels: np.ndarray) -> tuple:
     key, faces = key[order], faces[order]
     cut = np.flatnonzero(np.diff(key)) + 1
     out = []
-    for k, f in zip(np.split(key, cut), np.split(faces, cut)):
+    if opening is not None:
+        lo, hi = _face_voxels(lab.shape, faces)
+        om = np.asarray(opening).reshape(-1)
+        both = np.minimum(om[lo], om[hi]).astype(np.int64)
+        radii = np.maximum.reduceat(both, np.concatenate([[0], cut])).tolist()
+    else:
+        radii = [0] * (len(cut) + 1)
+    for k, f, rad in zip(np.split(key, cut), np.split(faces, cut), radii):
         a, b = divmod(int(k[0]), top)
-        out.append(Portal(regions=(a, b), faces=f, area=float(len(f))))
+        out.append(Portal(regions=(a, b), faces=f, area=float(len(f)), passage_radius=int(rad)))
     return tuple(out)
 
 
@@ -108,7 +123,7 @@ def region_graph(labels: np.ndarray, portals, roots_labels: np.ndarray, opening:
     counts = np.bincount(lab, minlength=m + 1)
     root_open = np.zeros(m + 1, np.int64)
     sel = roots_labels.reshape(-1) > 0
-    root_open[lab[sel]] = opening.reshape(-1)[sel]
+    np.maximum.at(root_open, lab[sel], opening.reshape(-1)[sel])  # merged regions: the largest
     neigh = {i: {} for i in range(1, m + 1)}
     for p in portals:
         a, b = p.regions

@@ -1,0 +1,165 @@
+"""Are the regions the spaces a person would name? Issue 12's four measures, per labeling.
+
+    python bench/regions.py                 # default run (a few minutes): resolutions 64-256
+    python bench/regions.py --full          # 64-512, more shifts; long
+    python bench/regions.py --scenes ajar_door --resolutions 128 256 --no-real
+
+For every sample scene (``core.samples`` and ``core.sample_house``), every resolution that keeps
+the scene's narrowest named passage at least 2 voxels wide, the unmoved scene, sub-voxel shifts
+and a 1 degree turn about z, and three labelings (``forest`` at merge=0: the paper's regions;
+``merged``: the same at the default merge; ``watershed``: the paper's future-work labeling):
+
+- *completeness*: per named space (``scene.areas``; a voxel in nested boxes belongs to the
+  smallest), the share of its empty voxels at least 2 voxels from the scene (D >= 2) that lie
+  in its dominant region; the table gives the smallest over the spaces;
+- *purity*: per region holding at least 1 % of the empty volume, the share of its voxels in
+  named spaces that lie in its dominant space; the smallest;
+- *separated*: the share of named spaces whose dominant region is no other space's;
+- *dust*: the share of the empty volume in regions holding under 0.1 % each;
+- *regions*: the region count.
+
+The empty space is what the scene's named points reach (``core.keep_reachable``), as a user
+analysing a building from inside would set it up. Writes docs/regions.csv, docs/regions.md and,
+with the real scenes (../shared/scenes), region counts against resolution on Sponza and
+OpenArena and plan-view pictures docs/regions_<scene>_<labeling>.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import core  # noqa: E402
+from core import picture, samples  # noqa: E402
+from core.sample_house import house  # noqa: E402
+
+DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs")
+LABELINGS = ("forest", "merged", "watershed")
+SHIFTS = ((0, 0, 0), (0.5, 0.5, 0.5), (0.25, 0.75, 0.4))
+
+
+def scenes():
+    """{name: SampleScene} of every sample, the house included."""
+    out = {n: samples.sample_scene(n) for n in samples.SAMPLE_NAMES}
+    out["house"] = house()
+    return out
+
+
+def narrowest(scene) -> float:
+    """The narrowest named passage of a scene, metres (from its generator's parameters)."""
+    p = scene.params
+    if scene.name == "ajar_door":
+        return p["door_width"] * math.sin(math.radians(p["door_angle_deg"]))
+    if scene.name == "corridor":
+        return p["exit_width"]
+    if scene.name == "church":
+        return min(p["arch_width"], p["column_spacing"] - p["column"])
+    return float(p["narrowest"])
+
+
+def resolutions(scene, candidates):
+    """The candidates (voxels along the longest side) that keep the narrowest passage >= 2 voxels."""
+    lo, hi = scene.bounds
+    side = float((hi - lo).max())
+    return [n for n in candidates if narrowest(scene) / (side / n) >= 2.0]
+
+
+def prepare(scene, n, shift=(0, 0, 0), angle=0.0):
+    """Voxelize the scene moved by ``shift`` voxels and turned ``angle`` degrees about z on a
+    grid fixed to the unmoved bounds; keep what the named points reach. Returns
+    (grid, solid, back) where ``back`` maps world points of the moved scene to the unmoved one."""
+    lo, hi = scene.bounds
+    vs = float((hi - lo).max() / n)
+    c0 = (lo + hi) / 2
+    a = math.radians(angle)
+    rot = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    d = np.asarray(shift, float) * vs
+
+    def fwd(p):
+        return (np.asarray(p) - c0) @ rot.T + c0 + d
+
+    def back(p):
+        return (np.asarray(p) - c0 - d) @ rot + c0
+
+    grid = core.voxelize(fwd(scene.vertices), scene.triangles, voxel_size=vs,
+                         bounds=[lo - 2 * vs, hi + 2 * vs], fill=True)
+    seeds = np.array([grid.to_voxel(fwd(p)) for p in scene.points.values()], int)
+    seeds = seeds[~grid.solid[tuple(seeds.T)]]
+    return grid, core.keep_reachable(grid.solid, seeds), back
+
+
+def space_of(scene, grid, back) -> np.ndarray:
+    """int8 array: index+1 of the named space (smallest box first) of each voxel centre, 0 if none."""
+    names = sorted(scene.areas, key=lambda k: np.prod(scene.areas[k][1] - scene.areas[k][0]))
+    idx = np.indices(grid.shape).reshape(3, -1).T
+    pts = back(grid.to_world(idx))
+    out = np.zeros(len(pts), np.int8)
+    for i, k in reversed(list(enumerate(names))):  # smallest last: it wins
+        lo, hi = scene.areas[k]
+        out[np.all((pts > lo) & (pts < hi), axis=1)] = i + 1
+    return out.reshape(grid.shape), names
+
+
+def score(labels, distance, space, nspaces) -> dict:
+    """The four measures (and ``separated``) of one labeling; see the module notes."""
+    lab = labels.reshape(-1).astype(np.int64)
+    sp = space.reshape(-1).astype(np.int64)
+    empty = lab > 0
+    nreg = int(lab.max())
+    vol = np.bincount(lab[empty], minlength=nreg + 1)
+    total = vol.sum()
+    joint = np.zeros((nspaces + 1, nreg + 1), np.int64)
+    core_vox = empty & (distance.reshape(-1) >= 2)
+    np.add.at(joint, (sp[core_vox], lab[core_vox]), 1)
+    comp, dominant = [], []
+    for s in range(1, nspaces + 1):
+        row = joint[s]
+        if row.sum() == 0:
+            continue
+        dominant.append(int(row.argmax()))
+        comp.append(row.max() / row.sum())
+    both = np.zeros((nspaces + 1, nreg + 1), np.int64)
+    np.add.at(both, (sp[empty], lab[empty]), 1)
+    pur = []
+    for r in np.flatnonzero(vol >= 0.01 * total):
+        col = both[1:, r]
+        if r and col.sum():
+            pur.append(col.max() / col.sum())
+    sep = np.mean([dominant.count(d) == 1 for d in dominant]) if dominant else float("nan")
+    dust = vol[1:][vol[1:] < 0.001 * total].sum() / total
+    return dict(completeness=float(min(comp)), purity=float(min(pur)) if pur else float("nan"),
+                separated=float(sep), dust=float(dust), regions=nreg)
+
+
+def labelings(solid, merge):
+    """{labeling name: analysis result} for the three labelings, sharing one analysis."""
+    base = core.analyze(solid, merge=0)
+    ws = core.analyze(solid, merge=0, labeling="watershed")
+    return {"forest": base, "merged": core.merge_regions(base, merge), "watershed": ws}
+
+
+def run_samples(res_list, shifts, angles, merge, only=None):
+    rows = []
+    for name, scene in scenes().items():
+        if only and name not in only:
+            continue
+        for n in resolutions(scene, res_list):
+            for move in [("shift", s, 0.0) for s in shifts] + [("turn", (0, 0, 0), a) for a in angles]:
+                t = time.perf_counter()
+                grid, solid, back = prepare(scene, n, move[1], move[2])
+                space, names = space_of(scene, grid, back)
+                for lab, res in labelings(solid, merge).items():
+                    row = dict(scene=name, resolution=n, shape="x".join(map(str, grid.shape)),
+                               move=f"{move[0]} {move[1]}" if move[0] == "shift" else f"turn {move[2]}",
+                               labeling=lab, **score(res.labels, res.distance, space, len(names)))
+                    rows.append(row)
+                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s", flush=True)
+    return rows

@@ -1,0 +1,285 @@
+"""A merge tree over the opening-forest regions (Definition 9): regions a person would name.
+
+The paper's regions are exact but split plain rooms where two region roots of close opening
+are not connected (Section 4, "neighbor regions with close opening"), and leave slivers of a
+few voxels along walls. This module keeps those regions as the leaves of a tree and merges
+neighbours across portals that are not constrictions.
+
+The rule (measured on the sample scenes, ``bench/regions.py``):
+
+1. *Passage radius* of a portal: the largest opening found on both sides of one of its faces,
+   ``max over faces (x, y) of min(Ω(x), Ω(y))``, the radius of the biggest ball that gets
+   through it (:func:`passage_radius`).
+2. *Slivers and pockets* (regions holding less than :data:`SLIVER_SHARE` of the empty volume
+   of their connected space) join, smallest first, the neighbour they share the most faces
+   with. These steps have level 0.
+3. Then neighbours A, B merge in order of ``p / max(rA, rB)``, where p is the passage radius
+   of the portal between them and rA, rB their root openings (for a merged node: the largest
+   root opening and the largest passage radius of its parts). The step's level is
+   ``1 - p / max(rA, rB)``: 0 for a cut through the middle of a room, close to 1 for a door.
+
+``cut_hierarchy(tree, merge=t)`` applies every step of level below t. In world terms, two
+regions merge when the biggest ball that passes between them is more than ``1 - t`` times the
+biggest ball that fits in the larger one: at ``t = 0.35`` a room 2.4 m high (ball radius
+1.2 m) keeps a door 0.9 m wide (0.45 m, ratio 0.38) and the 0.5 m space under a table (0.25 m),
+and absorbs a half of itself (ratio near 1) or the 1.8 m of air above a table (0.9 m, ratio
+0.75). Since the larger root opening can only grow as nodes merge, the levels never decrease
+along the tree, so every cut is a partition by a single threshold.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Regions under this share of the empty volume of their 6-connected space are slivers.
+SLIVER_SHARE = 1e-3
+#: The default ``merge`` (see :func:`cut_hierarchy`), chosen in docs/regions.md.
+DEFAULT_MERGE = 0.35
+
+
+@dataclass(frozen=True)
+class RegionHierarchy:
+    """The merge tree over regions 1..n (the leaves).
+
+    Attributes
+    ----------
+    leaves : int, the number n of leaf regions (labels 1..n).
+    left, right : (m,) int64, the two nodes each merge step joins (leaves are 1..n, the node
+        made by step s is n + 1 + s).
+    level : (m,) float64, the step's level in [0, 1), non-decreasing: 0 for slivers, else
+        ``1 - passage radius / larger root opening``.
+    root_opening : (n + m + 1,) int64, largest root opening (voxels) of each node; 0 unused.
+    voxel_count : (n + m + 1,) int64, each node's volume in voxels.
+    """
+
+    leaves: int
+    left: np.ndarray = field(repr=False)
+    right: np.ndarray = field(repr=False)
+    level: np.ndarray = field(repr=False)
+    root_opening: np.ndarray = field(repr=False)
+    voxel_count: np.ndarray = field(repr=False)
+
+    @property
+    def node(self) -> np.ndarray:
+        """(m,) int64, the node each step makes."""
+        return self.leaves + 1 + np.arange(len(self.left), dtype=np.int64)
+
+
+def _face_voxels(shape, faces):
+    """Flat C-order indices of the two voxels on each side of each face row (i, j, k, axis)."""
+    strides = np.array([shape[1] * shape[2], shape[2], 1], np.int64)
+    lo = faces[:, :3].astype(np.int64) @ strides
+    return lo, lo + strides[faces[:, 3]]
+
+
+def passage_radius(labels: np.ndarray, opening: np.ndarray, portal) -> int:
+    """The passage radius of a portal: the largest Ω found on both sides of one of its faces.
+
+    Parameters
+    ----------
+    labels : (nx, ny, nz) int array, the labeling the portal comes from (gives the shape).
+    opening : (nx, ny, nz) array, Ω∞ (Definition 4).
+    portal : :class:`core.Portal`, or a (k, 4) array of face rows (i, j, k, axis).
+
+    Returns
+    -------
+    int, ``max over faces (x, y) of min(Ω(x), Ω(y))`` in voxels: the radius of the largest
+    maximal ball that reaches both sides of one face is at most this.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> om = np.array([[[3, 2, 1, 0, 1]]], np.uint8)
+    >>> passage_radius(np.array([[[1, 1, 2, 0, 3]]]), om, np.array([[0, 0, 1, 2]]))
+    1
+    """
+    faces = np.asarray(getattr(portal, "faces", portal))
+    if faces.size == 0:
+        return 0
+    lo, hi = _face_voxels(np.shape(labels), faces)
+    om = np.asarray(opening).reshape(-1)
+    return int(np.minimum(om[lo], om[hi]).max())
+
+
+def _components(n, portals):
+    """Component id (0..c-1) of each leaf 1..n in the region graph (index 0 unused)."""
+    parent = np.arange(n + 1)
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for p in portals:
+        a, b = find(p.regions[0]), find(p.regions[1])
+        if a != b:
+            parent[max(a, b)] = min(a, b)
+    return np.array([find(i) for i in range(n + 1)])
+
+
+class _Tree:
+    """Mutable state while building: node attributes and node-node edges."""
+
+    def __init__(self, regions, portals, radii):
+        n = len(regions)
+        self.n = n
+        self.r = [0] + [int(g.root_opening) for g in regions]
+        self.vol = [0] + [int(g.voxel_count) for g in regions]
+        self.edges = {i: {} for i in range(1, n + 1)}  # node -> {node: [passage, faces]}
+        for p, rad in zip(portals, radii):
+            a, b = p.regions
+            self.edges[a][b] = [rad, int(p.face_count)]
+            self.edges[b][a] = [rad, int(p.face_count)]
+        self.alive = set(range(1, n + 1))
+        self.steps = []  # (left, right, level)
+
+    def join(self, a, b, level):
+        c = self.n + 1 + len(self.steps)
+        self.steps.append((a, b, level))
+        self.r.append(max(self.r[a], self.r[b]))
+        self.vol.append(self.vol[a] + self.vol[b])
+        merged = {}
+        for src in (a, b):
+            for nb, (rad, faces) in self.edges.pop(src).items():
+                del self.edges[nb][src]
+                if nb in (a, b):
+                    continue
+                cur = merged.setdefault(nb, [0, 0])
+                cur[0], cur[1] = max(cur[0], rad), cur[1] + faces
+        self.edges[c] = merged
+        for nb, e in merged.items():
+            self.edges[nb][c] = list(e)
+        self.alive -= {a, b}
+        self.alive.add(c)
+        return c
+
+    def level(self, a, b):
+        rad = self.edges[a][b][0]
+        top = max(self.r[a], self.r[b], 1)
+        return max(0.0, 1.0 - rad / top)
+
+
+def _merge_slivers(tree, limit_of):
+    """Step 2 of the rule: slivers join the neighbour sharing the most faces, smallest first."""
+    heap = [(tree.vol[i], i) for i in tree.alive]
+    heapq.heapify(heap)
+    while heap:
+        vol, a = heapq.heappop(heap)
+        if a not in tree.alive or not tree.edges[a] or vol >= limit_of[a]:
+            continue
+        # most shared faces, then the larger root opening, then the smaller node
+        b = min(tree.edges[a], key=lambda nb: (-tree.edges[a][nb][1], -tree.r[nb], nb))
+        c = tree.join(a, b, 0.0)
+        limit_of[c] = limit_of[a]
+        heapq.heappush(heap, (tree.vol[c], c))
+
+
+def _merge_by_passage(tree):
+    """Step 3 of the rule: merge along the lowest level, with a lazy priority queue."""
+    heap = []
+    for a in tree.alive:
+        for b in tree.edges[a]:
+            if a < b:
+                heap.append((tree.level(a, b), a, b))
+    heapq.heapify(heap)
+    while heap:
+        lev, a, b = heapq.heappop(heap)
+        if a not in tree.alive or b not in tree.alive:
+            continue
+        now = tree.level(a, b)
+        if now > lev:  # an end merged since: the level grew; requeue
+            heapq.heappush(heap, (now, a, b))
+            continue
+        c = tree.join(a, b, lev)
+        for nb in tree.edges[c]:
+            heapq.heappush(heap, (tree.level(c, nb), min(c, nb), max(c, nb)))
+
+
+def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.ndarray,
+                     portals, regions) -> RegionHierarchy:
+    """Build the merge tree over the regions of a labeling (see the module notes for the rule).
+
+    Parameters
+    ----------
+    labels : (nx, ny, nz) int32, the regions (Definition 9), 0 on S.
+    opening : (nx, ny, nz), Ω∞ (Definition 4).
+    region_roots : (nx, ny, nz) int32, region-root labels (Definition 8); kept for callers
+        that label without a forest (the root openings are read from ``regions``).
+    portals : tuple of :class:`core.Portal` of ``labels`` (``core.extract_portals``).
+    regions : tuple of :class:`core.Region` of ``labels`` (``core.region_graph``).
+
+    Returns
+    -------
+    RegionHierarchy
+
+    Examples
+    --------
+    A room 9 voxels long cut in two by the labeling, with a closet behind a 1-voxel door:
+
+    >>> import numpy as np, core
+    >>> s = np.zeros((13, 7, 7), bool); s[9] = True; s[9, 3, 3] = False
+    >>> lab = np.zeros(s.shape, np.int32); lab[:5] = 1; lab[5:9] = 2; lab[9:] = 3; lab[s] = 0
+    >>> res = core.analyze(s, border="solid", merge=0)
+    >>> por = core.extract_portals(lab)
+    >>> reg = core.region_graph(lab, por, res.region_roots * 0, res.opening)
+    >>> reg = tuple(type(g)(g.label, g.voxel_count, [4, 4, 2][g.label - 1], g.neighbours) for g in reg)
+    >>> tree = region_hierarchy(lab, res.opening, res.region_roots, por, reg)
+    >>> cut_hierarchy(tree, 0.35).tolist()
+    [0, 1, 1, 2]
+    """
+    del region_roots  # the root openings come with ``regions``
+    n = len(regions)
+    radii = [p.passage_radius or passage_radius(labels, opening, p) for p in portals]
+    tree = _Tree(regions, portals, radii)
+    comp = _components(n, portals)
+    space = np.bincount(comp, weights=[0] + [g.voxel_count for g in regions], minlength=n + 1)
+    limit_of = {i: SLIVER_SHARE * space[comp[i]] for i in range(1, n + 1)}
+    _merge_slivers(tree, limit_of)
+    _merge_by_passage(tree)
+    steps = np.array(tree.steps, dtype=float).reshape(-1, 3)
+    return RegionHierarchy(leaves=n, left=steps[:, 0].astype(np.int64),
+                           right=steps[:, 1].astype(np.int64), level=steps[:, 2],
+                           root_opening=np.array(tree.r, np.int64),
+                           voxel_count=np.array(tree.vol, np.int64))
+
+
+def cut_hierarchy(hierarchy: RegionHierarchy, merge: float) -> np.ndarray:
+    """The labels of one level of the tree: every step with level below ``merge`` applied.
+
+    Parameters
+    ----------
+    hierarchy : :class:`RegionHierarchy`.
+    merge : float in [0, 1]. 0 merges nothing (the leaves exactly); any positive value joins
+        the slivers; ``t`` also merges neighbours whose passage radius exceeds ``1 - t`` times
+        the larger root opening; 1 merges every connected group.
+
+    Returns
+    -------
+    (n + 1,) int32 mapping: leaf label -> merged label (1..k, numbered by their smallest
+    leaf; 0 stays 0), so the merged labeling is ``mapping[labels]``.
+    """
+    merge = float(merge)
+    if not 0.0 <= merge <= 1.0 or merge != merge:
+        raise ValueError(f"merge must be a number from 0 (the paper's regions) to 1 (merge all); got {merge}")
+    n = hierarchy.leaves
+    top = np.arange(n + 1 + len(hierarchy.left))
+    use = hierarchy.level < merge if merge < 1.0 else np.ones(len(hierarchy.left), bool)
+    for s in np.flatnonzero(use):  # steps are in order: children exist before parents
+        c = n + 1 + s
+        top[hierarchy.left[s]] = c
+        top[hierarchy.right[s]] = c
+    for node in range(len(top) - 1, 0, -1):  # parents have larger ids: resolve top-down
+        if top[node] != node:
+            top[node] = top[top[node]]
+    leaf_top = top[: n + 1]
+    _, first = np.unique(leaf_top[1:], return_index=True)
+    order = np.argsort(first)  # number merged regions by their smallest leaf
+    rank = np.zeros(len(top), np.int32)
+    rank[np.unique(leaf_top[1:])[order]] = np.arange(1, len(order) + 1, dtype=np.int32)
+    out = rank[leaf_top]
+    out[0] = 0
+    return out

@@ -1,0 +1,139 @@
+"""A sample house: two storeys, six rooms, doors open at different angles, windows, a staircase.
+
+Built like the scenes of :mod:`core.samples` (closed, non-overlapping boxes; world metres, Z up)
+and with its helpers, so the same parts can be written to a .blend. Every named space is in
+``areas`` and every narrow opening in ``passages``, so ``bench/regions.py`` can score a labeling
+against the rooms a person would name.
+
+Plan (x east, y north), the same on both floors: a south row of two rooms split at
+``x = split`` (living room and kitchen below, two bedrooms above) and a north strip (the hall
+below, the landing above) behind an interior wall at ``y = row_depth``. A straight stair runs
+east along the north wall of the hall up through a well in the middle floor.
+
+- doors (0.9 m wide, 2.0 m high) from each south room into the north strip, their leaves open
+  by ``door_angles`` degrees (living, kitchen, bedroom 1, bedroom 2); the narrowest gap is
+  ``0.9 * sin(min angle)``;
+- a wide archway between the living room and the kitchen (a passage a person still sees as a
+  boundary between two rooms);
+- the staircase is open to the hall and to the landing, as a person sees it: its air belongs
+  to the hall below the middle floor and to the landing above it; the well is a passage;
+- windows: openings in the outer walls closed by a glass pane on the outside face, so each is
+  a recess (embrasure) of the room's space, not a way out.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .samples import SampleScene, _arr, _part, _rotated_box, _wall_x, _wall_y, box
+
+DOOR_W, DOOR_H = 0.9, 2.0
+
+
+def _stairs(x0, y0, z0, run, width, rise, steps):
+    """Solid steps rising east from (x0, y0, z0): step i is a block up to its tread."""
+    return [box((x0 + i * run, y0, z0), (x0 + (i + 1) * run, y0 + width, z0 + (i + 1) * rise))
+            for i in range(steps)]
+
+
+def _door(x0, y_wall, z0, angle_deg):
+    """A door leaf hinged at (x0, y_wall), opened ``angle_deg`` into +y."""
+    return _rotated_box((x0, y_wall, z0), (DOOR_W - 0.02, 0.05, DOOR_H - 0.02), math.radians(angle_deg))
+
+
+def _windows(size, t, floors, pane=0.02):
+    """Window holes per outer wall and the glass panes closing them on the outside face."""
+    sx, sy, _ = size
+    holes = {"south": [], "north": [], "west": [], "east": []}
+    for z in floors:
+        za, zb = z + 0.9, z + 2.1
+        holes["south"] += [(1.4, 2.6, za, zb), (3.8, 5.0, za, zb), (7.3, 8.5, za, zb)]
+        holes["west"] += [(1.8, 3.0, za, zb)]
+        holes["east"] += [(1.8, 3.0, za, zb)]
+    holes["north"] += [(1.2, 2.4, floors[1] + 0.9, floors[1] + 2.1)]
+    panes = [box((a, 0, za), (b, pane, zb)) for a, b, za, zb in holes["south"]]
+    panes += [box((a, sy - pane, za), (b, sy, zb)) for a, b, za, zb in holes["north"]]
+    panes += [box((0, a, za), (pane, b, zb)) for a, b, za, zb in holes["west"]]
+    panes += [box((sx - pane, a, za), (sx, b, zb)) for a, b, za, zb in holes["east"]]
+    return holes, panes
+
+
+def _shell(size, t, slabs, holes):
+    """Outer walls with window holes between the floor slabs, and the slabs (with the well)."""
+    sx, sy, sz = size
+    out = []
+    for (z0, z1), (za, zb) in zip(slabs[:-1], slabs[1:]):
+        lo, hi = z1, za  # one storey between a slab's top and the next slab's bottom
+        sel = [h for h in holes["south"] if lo < h[2] < hi]
+        out += _wall_x(0, sx, 0, t, lo, hi, [(a, b, c, d) for a, b, c, d in sel])
+        sel = [h for h in holes["north"] if lo < h[2] < hi]
+        out += _wall_x(0, sx, sy - t, sy, lo, hi, sel)
+        sel = [h for h in holes["west"] if lo < h[2] < hi]
+        out += _wall_y(0, t, t, sy - t, lo, hi, sel)
+        sel = [h for h in holes["east"] if lo < h[2] < hi]
+        out += _wall_y(sx - t, sx, t, sy - t, lo, hi, sel)
+    return out
+
+
+def house(*, width=10.0, depth=8.0, storey=2.6, slab=0.2, wall=0.3, inner=0.15, row_depth=5.0,
+          split=6.0, door_angles=(90.0, 35.0, 60.0, 20.0), door_x=(2.0, 7.0),
+          arch=(2.0, 3.2, 2.2), stair_x=5.0, stair_width=1.0, steps=14) -> SampleScene:
+    """A two-storey house of six rooms and a staircase (see the module notes).
+
+    Parameters are metres and degrees; ``door_angles`` are the opening angles of the doors of
+    the living room, the kitchen, bedroom 1 and bedroom 2; ``arch`` is (y0, y1, height) of the
+    archway between the living room and the kitchen.
+    """
+    params = dict(width=width, depth=depth, storey=storey, slab=slab, wall=wall, inner=inner,
+                  row_depth=row_depth, split=split, door_angles=tuple(door_angles),
+                  door_x=tuple(door_x), arch=tuple(arch), stair_x=stair_x,
+                  stair_width=stair_width, steps=steps)
+    params["narrowest"] = min(DOOR_W * math.sin(math.radians(a)) for a in door_angles)
+    t, sx, sy = wall, width, depth
+    f0, f1 = slab, 2 * slab + storey                  # floor levels of the two storeys
+    sz = 3 * slab + 2 * storey
+    rise = (f1 - f0) / steps
+    run = 0.25
+    st_y0, st_y1, st_x1 = sy - t - stair_width, sy - t, stair_x + steps * run
+    slabs = [(0, slab), (f0 + storey, f1), (sz - slab, sz)]
+    holes, panes = _windows((sx, sy, sz), t, (f0, f1))
+    boxes = _shell((sx, sy, sz), t, slabs, holes)
+    boxes.append(box((0, 0, 0), (sx, sy, slab)))
+    boxes.append(box((0, 0, sz - slab), (sx, sy, sz)))
+    mid = slabs[1]  # the middle floor, around the stair well
+    boxes += [box((0, 0, mid[0]), (sx, st_y0, mid[1])),
+              box((0, st_y0, mid[0]), (stair_x, sy, mid[1])),
+              box((st_x1, st_y0, mid[0]), (sx, sy, mid[1])),
+              box((stair_x, st_y1, mid[0]), (st_x1, sy, mid[1]))]
+    yw0, yw1 = row_depth - inner / 2, row_depth + inner / 2
+    xs0, xs1 = split - inner / 2, split + inner / 2
+    rooms = {}
+    for z0, names, angles in ((f0, ("living", "kitchen"), door_angles[:2]),
+                              (f1, ("bedroom_1", "bedroom_2"), door_angles[2:])):
+        z1 = z0 + storey
+        boxes += _wall_x(t, sx - t, yw0, yw1, z0, z1,
+                         [(x, x + DOOR_W, z0, z0 + DOOR_H) for x in door_x])
+        wall_holes = [(arch[0], arch[1], z0, z0 + arch[2])] if z0 == f0 else []
+        boxes += _wall_y(xs0, xs1, t, yw0, z0, z1, wall_holes)
+        rooms[names[0]] = (_arr(t, t, z0), _arr(xs0, yw0, z1))
+        rooms[names[1]] = (_arr(xs1, t, z0), _arr(sx - t, yw0, z1))
+        doors = [_door(x, yw1, z0, a) for x, a in zip(door_x, angles)]
+        boxes += doors
+    boxes += _stairs(stair_x, st_y0, f0, run, stair_width, rise, steps)
+    parts = (_part("walls", boxes[:-steps]), _part("stairs", boxes[-steps:]), _part("windows", panes))
+    rooms["hall"] = (_arr(t, yw1, f0), _arr(sx - t, sy - t, f0 + storey))
+    rooms["landing"] = (_arr(t, yw1, f1), _arr(sx - t, sy - t, f1 + storey))
+    passages = {f"door_{k}": (_arr(x, yw0, z), _arr(x + DOOR_W, yw1 + DOOR_W * math.sin(math.radians(a)) + 0.05, z + DOOR_H))
+                for k, x, z, a in zip(("living", "kitchen", "bedroom_1", "bedroom_2"),
+                                      door_x * 2, (f0, f0, f1, f1), door_angles)}
+    passages["arch"] = (_arr(xs0, arch[0], f0), _arr(xs1, arch[1], f0 + arch[2]))
+    passages["stair_well"] = (_arr(stair_x, st_y0, mid[0]), _arr(st_x1, st_y1, mid[1]))
+    points = {k: (lo + hi) / 2 for k, (lo, hi) in rooms.items()}
+    points["stairs"] = _arr(stair_x + 0.5, (st_y0 + st_y1) / 2, f0 + 1.5)
+    light = _arr(sx * 0.3, row_depth * 0.5, f1 + storey - 0.4)
+    return SampleScene(name="house", parts=parts, light=light,
+                       camera=_arr(t + 0.8, yw1 + 1.0, f0 + 1.6),
+                       camera_target=_arr(stair_x, (st_y0 + st_y1) / 2, f1),
+                       points=points, passages=passages, params=params, areas=rooms)
