@@ -163,3 +163,134 @@ def run_samples(res_list, shifts, angles, merge, only=None):
                     rows.append(row)
                 print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s", flush=True)
     return rows
+
+
+def run_merges(merges, res_list, only=None):
+    """Score the merged labeling at several ``merge`` values (unmoved scenes): to choose the default."""
+    rows = []
+    for name, scene in scenes().items():
+        if only and name not in only:
+            continue
+        for n in resolutions(scene, res_list):
+            grid, solid, back = prepare(scene, n)
+            space, names = space_of(scene, grid, back)
+            base = core.analyze(solid, merge=0)
+            for m in merges:
+                res = core.merge_regions(base, m)
+                rows.append(dict(scene=name, resolution=n, merge=m,
+                                 **score(res.labels, res.distance, space, len(names))))
+    return rows
+
+
+def load_real(name):
+    """Vertices and triangles of a shared scene (../shared/scenes), or None."""
+    sys.path.insert(0, os.path.join(os.path.dirname(DOCS), "tests", "core"))
+    from scenes import read_obj, scene_path  # the tests' finder: ../shared/scenes beside the repo
+    path = scene_path(name)
+    return None if path is None else read_obj(path)
+
+
+def run_real(res_list, merge, pictures=True):
+    """Region counts against resolution on Sponza and OpenArena, and plan views at the finest."""
+    rows = []
+    for name in ("sponza_crytek_lowpoly", "oa_rpg3dm2"):
+        mesh = load_real(name)
+        if mesh is None:
+            print(f"{name}: not found beside the repository, skipped", flush=True)
+            continue
+        v, t = mesh[0], mesh[1]
+        for n in res_list:
+            grid = core.voxelize(v, t, resolution=n)
+            labs = labelings(grid.solid, merge)
+            for lab, res in labs.items():
+                rows.append(dict(scene=name, resolution=n, labeling=lab, regions=len(res.regions),
+                                 portals=len(res.portals)))
+            print(f"{name} {n}: " + ", ".join(f"{k} {len(r.regions)}" for k, r in labs.items()), flush=True)
+        if pictures:
+            for lab, res in labs.items():
+                plan(res, os.path.join(DOCS, f"regions_{name}_{lab}.png"))
+    return rows
+
+
+def plan(res, path, height=0.3):
+    """A plan view: the labels of the horizontal slice at ``height`` of the grid's z extent."""
+    k = int(res.labels.shape[2] * height)
+    img = picture.label_slice(res.labels, 2, k, res.portals, scale=3)
+    picture.write_png(path, img[::-1].transpose(1, 0, 2)[::-1])
+
+
+def summary(rows):
+    """Per scene and labeling: the worst measure over resolutions and moves, and the count range."""
+    out = []
+    keys = sorted({(r["scene"], r["labeling"]) for r in rows}, key=lambda k: (k[0], LABELINGS.index(k[1])))
+    for scene, lab in keys:
+        sel = [r for r in rows if r["scene"] == scene and r["labeling"] == lab]
+        counts = [r["regions"] for r in sel]
+        out.append(dict(scene=scene, labeling=lab,
+                        resolutions=" ".join(str(n) for n in sorted({r["resolution"] for r in sel})),
+                        completeness=min(r["completeness"] for r in sel),
+                        purity=min(r["purity"] for r in sel),
+                        separated=min(r["separated"] for r in sel),
+                        dust=max(r["dust"] for r in sel),
+                        regions=f"{min(counts)}-{max(counts)}"))
+    return out
+
+
+def markdown(rows, cols):
+    def fmt(v):
+        return f"{v:.3f}" if isinstance(v, float) else str(v)
+    head = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
+    return head + "".join("| " + " | ".join(fmt(r[c]) for c in cols) + " |\n" for r in rows)
+
+
+def write(rows, merges, real, args, seconds):
+    with open(os.path.join(DOCS, "regions.csv"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    parts = [f"# Regions a person would name: the benchmark\n\n`python bench/regions.py {' '.join(args)}`"
+             f" ({seconds:.0f} s; machine shared with other jobs). Measures as in the module"
+             " docstring of `bench/regions.py`; every row of `docs/regions.csv` is one scene,"
+             " resolution, move (sub-voxel shift or 1 degree turn) and labeling.\n",
+             f"Goals (issue 12): completeness and purity >= 0.95, dust <= 0.01, region count"
+             f" varying by at most one. Default merge = {core.DEFAULT_MERGE}.\n",
+             "## Worst case over resolutions and moves\n",
+             markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
+                                      "separated", "dust", "regions"))]
+    if merges:
+        parts += ["\n## Choosing `merge` (merged labeling, unmoved scenes)\n",
+                  markdown(merges, ("scene", "resolution", "merge", "completeness", "purity",
+                                    "separated", "dust", "regions"))]
+    if real:
+        parts += ["\n## Region count against resolution on the shared scenes\n",
+                  markdown(real, ("scene", "resolution", "labeling", "regions", "portals"))]
+    with open(os.path.join(DOCS, "regions.md"), "w") as fh:
+        fh.write("\n".join(parts))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="resolutions 64-512, three shifts, two turns")
+    ap.add_argument("--resolutions", type=int, nargs="+")
+    ap.add_argument("--scenes", nargs="+", help="sample scenes to run (default: all)")
+    ap.add_argument("--merge", type=float, default=core.DEFAULT_MERGE)
+    ap.add_argument("--merges", type=float, nargs="*", default=(0.3, 0.35, 0.4, 0.45, 0.5, 0.55),
+                    help="merge values to compare (empty: skip)")
+    ap.add_argument("--no-real", action="store_true", help="skip Sponza and OpenArena")
+    args = ap.parse_args(argv)
+    t = time.perf_counter()
+    full = (64, 96, 128, 192, 256, 384, 512)
+    res_list = args.resolutions or (full if args.full else (64, 96, 128, 192))
+    shifts = SHIFTS if args.full else SHIFTS[:2]
+    angles = (1.0, -1.0) if args.full else (1.0,)
+    rows = run_samples(res_list, shifts, angles, args.merge, args.scenes)
+    merges = run_merges(args.merges, (96, 128) if not args.full else (96, 128, 192, 256), args.scenes) \
+        if args.merges else []
+    real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
+    write(rows, merges, real, argv if argv is not None else sys.argv[1:], time.perf_counter() - t)
+    print(markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
+                                   "separated", "dust", "regions")))
+
+
+if __name__ == "__main__":
+    main()

@@ -36,8 +36,10 @@ import numpy as np
 
 #: Regions under this share of the empty volume of their 6-connected space are slivers.
 SLIVER_SHARE = 1e-3
+#: Regions whose volume over portal area is under this times their root opening are shallow.
+SHALLOW_DEPTH = 0.5
 #: The default ``merge`` (see :func:`cut_hierarchy`), chosen in docs/regions.md.
-DEFAULT_MERGE = 0.35
+DEFAULT_MERGE = 0.45
 
 
 @dataclass(frozen=True)
@@ -178,8 +180,21 @@ def _merge_slivers(tree, limit_of):
         heapq.heappush(heap, (tree.vol[c], c))
 
 
+def _merge_shallow(tree):
+    """Step 3 of the rule: passages and recesses join the neighbour they open most widely onto."""
+    def depth(a):  # mean depth behind the portals, in units of the node's own largest ball
+        faces = sum(e[1] for e in tree.edges[a].values())
+        return tree.vol[a] / max(faces, 1) / max(tree.r[a], 1)
+
+    for a in sorted(tree.alive, key=lambda a: (depth(a), a)):
+        if a not in tree.alive or not tree.edges[a] or depth(a) >= SHALLOW_DEPTH:
+            continue
+        b = min(tree.edges[a], key=lambda nb: (tree.level(a, nb), -tree.edges[a][nb][1], nb))
+        tree.join(a, b, 0.0)
+
+
 def _merge_by_passage(tree):
-    """Step 3 of the rule: merge along the lowest level, with a lazy priority queue."""
+    """Step 4 of the rule: merge along the lowest level, with a lazy priority queue."""
     heap = []
     for a in tree.alive:
         for b in tree.edges[a]:
@@ -239,6 +254,7 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     space = np.bincount(comp, weights=[0] + [g.voxel_count for g in regions], minlength=n + 1)
     limit_of = {i: SLIVER_SHARE * space[comp[i]] for i in range(1, n + 1)}
     _merge_slivers(tree, limit_of)
+    _merge_shallow(tree)
     _merge_by_passage(tree)
     steps = np.array(tree.steps, dtype=float).reshape(-1, 3)
     return RegionHierarchy(leaves=n, left=steps[:, 0].astype(np.int64),

@@ -11,7 +11,7 @@ below, the landing above) behind an interior wall at ``y = row_depth``. A straig
 east along the north wall of the hall up through a well in the middle floor.
 
 - doors (0.9 m wide, 2.0 m high) from each south room into the north strip, their leaves open
-  by ``door_angles`` degrees (living, kitchen, bedroom 1, bedroom 2); the narrowest gap is
+  into the room by ``door_angles`` degrees (living, kitchen, bedroom 1, bedroom 2); the narrowest gap is
   ``0.9 * sin(min angle)``;
 - a wide archway between the living room and the kitchen (a passage a person still sees as a
   boundary between two rooms);
@@ -38,9 +38,11 @@ def _stairs(x0, y0, z0, run, width, rise, steps):
             for i in range(steps)]
 
 
-def _door(x0, y_wall, z0, angle_deg):
-    """A door leaf hinged at (x0, y_wall), opened ``angle_deg`` into +y."""
-    return _rotated_box((x0, y_wall, z0), (DOOR_W - 0.02, 0.05, DOOR_H - 0.02), math.radians(angle_deg))
+def _door(x0, y_wall, z0, angle_deg, thickness=0.05):
+    """A door leaf hinged on the room side (y < y_wall) of a wall at x0, opened ``angle_deg``
+    into the room (-y)."""
+    return _rotated_box((x0, y_wall - thickness, z0), (DOOR_W - 0.02, thickness, DOOR_H - 0.02),
+                        -math.radians(angle_deg))
 
 
 def _windows(size, t, floors, pane=0.02):
@@ -119,13 +121,13 @@ def house(*, width=10.0, depth=8.0, storey=2.6, slab=0.2, wall=0.3, inner=0.15, 
         boxes += _wall_y(xs0, xs1, t, yw0, z0, z1, wall_holes)
         rooms[names[0]] = (_arr(t, t, z0), _arr(xs0, yw0, z1))
         rooms[names[1]] = (_arr(xs1, t, z0), _arr(sx - t, yw0, z1))
-        doors = [_door(x, yw1, z0, a) for x, a in zip(door_x, angles)]
+        doors = [_door(x, yw0, z0, a) for x, a in zip(door_x, angles)]
         boxes += doors
     boxes += _stairs(stair_x, st_y0, f0, run, stair_width, rise, steps)
     parts = (_part("walls", boxes[:-steps]), _part("stairs", boxes[-steps:]), _part("windows", panes))
     rooms["hall"] = (_arr(t, yw1, f0), _arr(sx - t, sy - t, f0 + storey))
     rooms["landing"] = (_arr(t, yw1, f1), _arr(sx - t, sy - t, f1 + storey))
-    passages = {f"door_{k}": (_arr(x, yw0, z), _arr(x + DOOR_W, yw1 + DOOR_W * math.sin(math.radians(a)) + 0.05, z + DOOR_H))
+    passages = {f"door_{k}": (_arr(x, yw0 - DOOR_W * math.sin(math.radians(a)) - 0.05, z), _arr(x + DOOR_W, yw1, z + DOOR_H))
                 for k, x, z, a in zip(("living", "kitchen", "bedroom_1", "bedroom_2"),
                                       door_x * 2, (f0, f0, f1, f1), door_angles)}
     passages["arch"] = (_arr(xs0, arch[0], f0), _arr(xs1, arch[1], f0 + arch[2]))
