@@ -5,26 +5,33 @@ are not connected (Section 4, "neighbor regions with close opening"), and leave 
 few voxels along walls. This module keeps those regions as the leaves of a tree and merges
 neighbours across portals that are not constrictions.
 
-The rule (measured on the sample scenes, ``bench/regions.py``):
+The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
 
 1. *Passage radius* of a portal: the largest opening found on both sides of one of its faces,
    ``max over faces (x, y) of min(Ω(x), Ω(y))``, the radius of the biggest ball that gets
    through it (:func:`passage_radius`).
 2. *Slivers and pockets* (regions holding less than :data:`SLIVER_SHARE` of the empty volume
    of their connected space) join, smallest first, the neighbour they share the most faces
-   with. These steps have level 0.
-3. Then neighbours A, B merge in order of ``p / max(rA, rB)``, where p is the passage radius
+   with. Level 0.
+3. *Shallow regions*, whose volume divided by their portal area (the mean depth behind their
+   portals) is under :data:`SHALLOW_DEPTH` times their own root opening, have no room for
+   their own largest ball behind their portals: the inside of a doorway in a thick wall, the
+   gap between two columns, a window recess, the air over a table. Each joins the neighbour
+   with the lowest level (below), that is, the one it opens onto most widely. Level 0.
+4. Then neighbours A, B merge in order of ``p / max(rA, rB)``, where p is the passage radius
    of the portal between them and rA, rB their root openings (for a merged node: the largest
    root opening and the largest passage radius of its parts). The step's level is
    ``1 - p / max(rA, rB)``: 0 for a cut through the middle of a room, close to 1 for a door.
 
-``cut_hierarchy(tree, merge=t)`` applies every step of level below t. In world terms, two
-regions merge when the biggest ball that passes between them is more than ``1 - t`` times the
-biggest ball that fits in the larger one: at ``t = 0.35`` a room 2.4 m high (ball radius
-1.2 m) keeps a door 0.9 m wide (0.45 m, ratio 0.38) and the 0.5 m space under a table (0.25 m),
-and absorbs a half of itself (ratio near 1) or the 1.8 m of air above a table (0.9 m, ratio
-0.75). Since the larger root opening can only grow as nodes merge, the levels never decrease
-along the tree, so every cut is a partition by a single threshold.
+``cut_hierarchy(tree, merge=t)`` applies every step of level below t (so ``merge=0`` is the
+paper's regions, and any positive value applies steps 2 and 3). In world terms, two regions
+merge when the biggest ball that passes between them is more than ``1 - t`` times as wide as
+the biggest ball that fits in the larger one. At the default 0.45 (more than 55 %), in rooms
+2.4-2.6 m high (ball radius 1.2-1.3 m): a door 0.9 m wide (radius 0.45 m, 35 %) and an
+archway 1.2 m wide (0.6 m, 46 %) stay boundaries, as does the 0.5 m space under a table
+(0.25 m, 20 %); a hall narrowing from 2.6 m to 1.6 m beside a stair (62 %) and a room cut
+through its middle (about 100 %) merge. The larger root opening can only grow as nodes merge,
+so the levels never decrease along the tree and every cut is a partition by one threshold.
 """
 
 from __future__ import annotations
@@ -37,7 +44,7 @@ import numpy as np
 #: Regions under this share of the empty volume of their 6-connected space are slivers.
 SLIVER_SHARE = 1e-3
 #: Regions whose volume over portal area is under this times their root opening are shallow.
-SHALLOW_DEPTH = 0.5
+SHALLOW_DEPTH = 0.75
 #: The default ``merge`` (see :func:`cut_hierarchy`), chosen in docs/regions.md.
 DEFAULT_MERGE = 0.45
 
@@ -51,7 +58,8 @@ class RegionHierarchy:
     leaves : int, the number n of leaf regions (labels 1..n).
     left, right : (m,) int64, the two nodes each merge step joins (leaves are 1..n, the node
         made by step s is n + 1 + s).
-    level : (m,) float64, the step's level in [0, 1), non-decreasing: 0 for slivers, else
+    level : (m,) float64, the step's level in [0, 1), non-decreasing: 0 for slivers and
+        shallow regions, else
         ``1 - passage radius / larger root opening``.
     root_opening : (n + m + 1,) int64, largest root opening (voxels) of each node; 0 unused.
     voxel_count : (n + m + 1,) int64, each node's volume in voxels.
@@ -270,7 +278,7 @@ def cut_hierarchy(hierarchy: RegionHierarchy, merge: float) -> np.ndarray:
     ----------
     hierarchy : :class:`RegionHierarchy`.
     merge : float in [0, 1]. 0 merges nothing (the leaves exactly); any positive value joins
-        the slivers; ``t`` also merges neighbours whose passage radius exceeds ``1 - t`` times
+        the slivers and shallow regions; ``t`` also merges neighbours whose passage radius exceeds ``1 - t`` times
         the larger root opening; 1 merges every connected group.
 
     Returns

@@ -99,9 +99,10 @@ def analyze(solid, border: str = "empty", merge: float = DEFAULT_MERGE,
         must then hold a scene voxel) or scene (``"solid"``, as if padded by one layer of S).
     merge : float in [0, 1]
         The level of the region hierarchy to return (:func:`core.cut_hierarchy`): 0 gives the
-        paper's regions exactly; the default joins slivers and merges two regions when the
-        largest ball passing between them is more than 65 % as wide as the largest ball of
-        the larger one.
+        paper's regions exactly; the default (0.45, ``core.DEFAULT_MERGE``) joins slivers,
+        passages and recesses to a neighbour and merges two regions when the largest ball
+        passing between them is more than 55 % as wide as the largest ball of the larger one
+        (see :mod:`core.hierarchy` for the rule and what it means in metres).
     labeling : {"forest", "watershed"}
         The leaves: the opening-forest labeling (Definition 9, the paper's) or the paper's
         future-work watershed of the opening map seeded by the region roots

@@ -7,7 +7,7 @@ import oracles
 
 
 def _analyze(solid, border):
-    return core.analyze(solid, border=border)
+    return core.analyze(solid, border=border, merge=0)
 
 
 @pytest.mark.parametrize("border", ["empty", "solid"])
@@ -78,7 +78,7 @@ def test_definition_9_regions_can_be_disconnected_and_the_rule_reconnects_them()
     for r in range(1, rr.max() + 1):
         assert oracles.is_6_connected(fl.labels == r)
     # The product's own forest keeps every region of this grid connected.
-    assert core.analyze(s).stats["reassigned_voxels"] == 0
+    assert core.analyze(s, merge=0).stats["reassigned_voxels"] == 0
 
 
 def test_opening_labeling_makes_false_positive_regions_that_the_forest_does_not():
@@ -87,7 +87,7 @@ def test_opening_labeling_makes_false_positive_regions_that_the_forest_does_not(
     s = np.ones((13, 13, 9), bool)
     s[1:12, 1:12, 1:8] = False  # a room 11 x 11 x 7
     s[5:8, 12, 3:6] = False  # a niche 3 wide and 1 deep in the wall at y = 12, lit by nothing
-    res = core.analyze(s, border="solid")
+    res = core.analyze(s, border="solid", merge=0)
     niche = np.zeros_like(s)
     niche[5:8, 12, 3:6] = True
     room_label_om = np.bincount(res.opening_labels[1:12, 1:12, 1:8].ravel()).argmax()
@@ -101,7 +101,7 @@ def test_two_rooms_joined_by_a_door_are_separated_by_portals_at_the_door():
     s = np.zeros((21, 11, 11), bool)
     s[10] = True
     s[10, 4:7, 4:7] = False  # a 3 x 3 door in the wall x = 10
-    res = core.analyze(s, border="solid")
+    res = core.analyze(s, border="solid", merge=0)
     left = set(np.unique(res.labels[:9]))
     right = set(np.unique(res.labels[12:]))
     assert len(left) == 1 and len(right) == 1 and left != right
@@ -117,7 +117,7 @@ def test_the_products_own_forest_can_detach_a_part_and_the_rule_reattaches_it():
     valid forests, but not never: this seeded grid (8 x 10 x 10) has one detached part."""
     kind, s = list(grids.cases(400, seed=201, max_side=12))[121]
     assert s.shape == (8, 10, 10)
-    res = core.analyze(s, border="empty")
+    res = core.analyze(s, border="empty", merge=0)
     assert res.stats["detached_parts"] == 1 and res.stats["reassigned_voxels"] == 2
     for r in range(1, res.labels.max() + 1):
         assert oracles.is_6_connected(res.labels == r)

@@ -191,7 +191,7 @@ def test_counter_example_tree_is_not_6_connected():
     assert tree == [[0, 2, 1], [0, 3, 2], [0, 3, 3]]
     assert disconnected_trees(forest, solid) == 1  # ...whose tree of root 17 is in two pieces
     # and the product's labels are 6-connected all the same
-    labels = core.analyze(solid).labels
+    labels = core.analyze(solid, merge=0).labels
     assert _labels_connected(labels)
 
 
@@ -231,7 +231,7 @@ def _labels_connected(labels):
 
 def test_analyze_labels_are_6_connected_on_the_census_grids():
     for solid in CENSUS_GRIDS:
-        assert _labels_connected(core.analyze(solid).labels)
+        assert _labels_connected(core.analyze(solid, merge=0).labels)
 
 
 if __name__ == "__main__":

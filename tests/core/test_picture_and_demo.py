@@ -22,7 +22,7 @@ def test_label_slice_draws_portals_between_regions():
     s = np.zeros((13, 9, 9), bool)
     s[6] = True
     s[6, 4, 4] = False  # a one-voxel door between two rooms
-    res = core.analyze(s, border="solid")
+    res = core.analyze(s, border="solid", merge=0)
     assert res.portals
     img = label_slice(res.labels, 2, 4, res.portals, scale=4)
     assert img.shape == (52, 36, 3)

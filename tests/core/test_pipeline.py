@@ -20,7 +20,7 @@ def test_docstring_examples_run(module):
 def test_result_contract():
     rng = np.random.default_rng(0)
     s = rng.random((10, 9, 8)) < 0.2
-    res = core.analyze(s)
+    res = core.analyze(s, merge=0)
     for name in ("distance", "opening", "forest", "opening_labels", "region_roots", "labels"):
         assert getattr(res, name).shape == s.shape
     assert res.distance.dtype.kind in "ui" and res.opening.dtype.kind in "ui"
@@ -57,7 +57,7 @@ def test_no_empty_voxel_gives_empty_results():
 ])
 def test_bad_grids_get_clear_errors(bad, err, match):
     with pytest.raises(err, match=match):
-        core.analyze(bad)
+        core.analyze(bad, merge=0)
 
 
 def test_bad_border_is_refused():
@@ -68,10 +68,10 @@ def test_bad_border_is_refused():
 def test_integer_grids_and_views_are_read_as_booleans():
     rng = np.random.default_rng(1)
     s = rng.random((8, 10, 12)) < 0.2
-    ref = core.analyze(s)
-    as_int = core.analyze(s.astype(np.uint8))
-    view = core.analyze(np.asfortranarray(s)[:, :, :])
-    strided = core.analyze(np.repeat(s, 2, axis=0)[::2])
+    ref = core.analyze(s, merge=0)
+    as_int = core.analyze(s.astype(np.uint8), merge=0)
+    view = core.analyze(np.asfortranarray(s)[:, :, :], merge=0)
+    strided = core.analyze(np.repeat(s, 2, axis=0)[::2], merge=0)
     for other in (as_int, view, strided):
         np.testing.assert_array_equal(other.labels, ref.labels)
 

@@ -11,7 +11,7 @@ def test_portals_match_definition_on_random_grids(border):
     for kind, solid in grids.cases(800, seed=41 if border == "empty" else 42):
         if border == "empty" and not solid.any():
             continue
-        res = core.analyze(solid, border=border)
+        res = core.analyze(solid, border=border, merge=0)
         want = oracles.portal_faces(res.labels)
         got = {p.regions: p for p in res.portals}
         assert set(got) == set(want), kind
@@ -32,7 +32,7 @@ def test_portals_match_definition_on_random_grids(border):
 def test_portal_faces_lie_between_two_empty_voxels_of_the_named_regions():
     rng = np.random.default_rng(2)
     s = rng.random((16, 14, 12)) < 0.2
-    res = core.analyze(s, border="solid")
+    res = core.analyze(s, border="solid", merge=0)
     for p in res.portals:
         i, j, k, ax = p.faces.T
         step = np.eye(3, dtype=int)[ax]
