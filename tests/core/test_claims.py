@@ -5,13 +5,29 @@ real triangles) at the report's resolution with 128 rays, seed 0. Thresholds lea
 the seed; docs/sampling.md has the measured tables.
 """
 
+import functools
+
 import numpy as np
 import pytest
 
+import core
 from bench import claims
 from core import sampling
 
 CASES = {c.scene + ":" + c.origin: c for c in claims.CASES}
+
+
+@pytest.fixture(autouse=True, scope="module")
+def papers_regions():
+    """The claims are the paper's, about its regions: bench/claims.py analyses at merge=0 here."""
+    mp = pytest.MonkeyPatch()
+    mp.setattr(core, "analyze", functools.partial(core.analyze, merge=0))
+    saved = dict(claims._CACHE)
+    claims._CACHE.clear()
+    yield
+    mp.undo()
+    claims._CACHE.clear()
+    claims._CACHE.update(saved)
 
 
 def rows(key):

@@ -2,6 +2,7 @@
 hand-made grids, merge=0 is the paper, merged regions are connected, stability on a sample."""
 
 import doctest
+import itertools
 import math
 
 import numpy as np
@@ -14,6 +15,7 @@ import core.watershed
 import grids
 import oracles
 from core import samples
+from test_samples import _closed
 
 
 def _passage_oracle(labels, opening, pair):
@@ -187,6 +189,17 @@ def test_the_house_has_its_named_spaces_and_passages():
     assert set(h.areas) == {"living", "kitchen", "hall", "bedroom_1", "bedroom_2", "landing"}
     assert {"door_bedroom_2", "arch", "stair_well"} <= set(h.passages)
     assert h.params["narrowest"] == pytest.approx(0.9 * math.sin(math.radians(20)))
+    for p in h.parts:
+        assert _closed(p.triangles), p.name
+    v = h.vertices
+    boxes = [(v[i:i + 8].min(0), v[i:i + 8].max(0)) for i in range(0, len(v), 8)]
+    for a, b in itertools.combinations(boxes, 2):  # closed boxes that do not overlap
+        assert not np.all(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]) > 1e-9)
     grid = core.voxelize(h.vertices, h.triangles, resolution=64, fill=True)
     for name, point in h.points.items():  # every named point is in empty space
         assert not grid.solid[tuple(grid.to_voxel(point))], name
+    seeds = np.array([grid.to_voxel(h.points["living"])])
+    reach = ~core.keep_reachable(grid.solid, seeds)
+    for name, point in h.points.items():  # ... and every room is reachable from the living room
+        assert reach[tuple(grid.to_voxel(point))], name
+    assert not reach[0, 0, 0]  # but the outside is not: the windows are glazed

@@ -53,7 +53,7 @@ def rooms(widths=(10, 10), door=2, shape_yz=(8, 8), vs=0.5):
         solid[wx, c0:c0 + door, c1:c1 + door] = False
     g = Grid(solid, np.array([-1.0, 2.0, 0.5]), vs)
     v, t = voxel_mesh(solid, g.origin, vs)
-    return g, core.analyze(solid), core.RayScene(v, t)
+    return g, core.analyze(solid, merge=0), core.RayScene(v, t)  # the paper's portals, one per door face
 
 
 def centre(g, i, j, k):

@@ -58,7 +58,7 @@ def passage_portal(scene, grid, res, fwd, back, passage):
 def test_closed_door_warns_and_the_suggested_resolution_opens_it():
     s = samples.ajar_door()
     grid = core.voxelize(s.vertices, s.triangles, resolution=48, fill=True)   # gap ~1.4 voxels
-    res = core.analyze(grid.solid)
+    res = core.analyze(grid.solid, merge=0)  # merged, the sealed back room has no portal at all
     with pytest.warns(core.PassageClosedWarning, match=r"Try resolution=(\d+)") as rec:
         assert not core.check_passage(res, grid, s.points["back_room"], s.points["main_room"], gap_width=GAP)
     n = int(str(rec[0].message).rsplit("resolution=", 1)[1].rstrip("."))
