@@ -236,6 +236,20 @@ def summary(rows):
     return out
 
 
+def merge_summary(rows):
+    """Per merge value and scene: the worst measures over the resolutions and the count range."""
+    out = []
+    for m in sorted({r["merge"] for r in rows}):
+        for scene in sorted({r["scene"] for r in rows}):
+            sel = [r for r in rows if r["merge"] == m and r["scene"] == scene]
+            counts = [r["regions"] for r in sel]
+            out.append(dict(merge=m, scene=scene, completeness=min(r["completeness"] for r in sel),
+                            purity=min(r["purity"] for r in sel),
+                            separated=min(r["separated"] for r in sel),
+                            dust=max(r["dust"] for r in sel), regions=f"{min(counts)}-{max(counts)}"))
+    return out
+
+
 def markdown(rows, cols):
     def fmt(v):
         return f"{v:.3f}" if isinstance(v, float) else str(v)
@@ -258,9 +272,9 @@ def write(rows, merges, real, args, seconds):
              markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
                                       "separated", "dust", "regions"))]
     if merges:
-        parts += ["\n## Choosing `merge` (merged labeling, unmoved scenes)\n",
-                  markdown(merges, ("scene", "resolution", "merge", "completeness", "purity",
-                                    "separated", "dust", "regions"))]
+        parts += ["\n## Choosing `merge` (merged labeling, unmoved scenes; worst over resolutions)\n",
+                  markdown(merge_summary(merges), ("merge", "scene", "completeness", "purity",
+                                                   "separated", "dust", "regions"))]
     if real:
         parts += ["\n## Region count against resolution on the shared scenes\n",
                   markdown(real, ("scene", "resolution", "labeling", "regions", "portals"))]
@@ -274,7 +288,7 @@ def main(argv=None):
     ap.add_argument("--resolutions", type=int, nargs="+")
     ap.add_argument("--scenes", nargs="+", help="sample scenes to run (default: all)")
     ap.add_argument("--merge", type=float, default=core.DEFAULT_MERGE)
-    ap.add_argument("--merges", type=float, nargs="*", default=(0.3, 0.35, 0.4, 0.45, 0.5, 0.55),
+    ap.add_argument("--merges", type=float, nargs="*", default=(0.2, 0.3, 0.4, 0.45, 0.5, 0.6, 0.7),
                     help="merge values to compare (empty: skip)")
     ap.add_argument("--no-real", action="store_true", help="skip Sponza and OpenArena")
     args = ap.parse_args(argv)
@@ -284,8 +298,8 @@ def main(argv=None):
     shifts = SHIFTS if args.full else SHIFTS[:2]
     angles = (1.0, -1.0) if args.full else (1.0,)
     rows = run_samples(res_list, shifts, angles, args.merge, args.scenes)
-    merges = run_merges(args.merges, (96, 128) if not args.full else (96, 128, 192, 256), args.scenes) \
-        if args.merges else []
+    merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
+                        args.scenes) if args.merges else []
     real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
     write(rows, merges, real, argv if argv is not None else sys.argv[1:], time.perf_counter() - t)
     print(markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",

@@ -42,9 +42,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 #: Regions under this share of the empty volume of their 6-connected space are slivers.
-SLIVER_SHARE = 1e-3
+SLIVER_SHARE = 2e-3
 #: Regions whose volume over portal area is under this times their root opening are shallow.
-SHALLOW_DEPTH = 0.75
+SHALLOW_DEPTH = 1.0
 #: The default ``merge`` (see :func:`cut_hierarchy`), chosen in docs/regions.md.
 DEFAULT_MERGE = 0.45
 
