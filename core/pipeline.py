@@ -38,8 +38,9 @@ class AnalysisResult:
     portals : tuple of :class:`core.Portal` of ``labels``, sorted by region pair (Definition 12).
     regions : tuple of :class:`core.Region`, the region graph of ``labels``, in label order.
     border : the border convention used.
-    stats : dict with seconds per stage, region and portal counts, and what the
-        connectivity rule did (``reassigned_voxels``, ``detached_parts``).
+    stats : dict with seconds per stage, region and portal counts (``regions`` at the chosen
+        level, ``paper_regions`` the leaves), and what the connectivity rule did
+        (``reassigned_voxels``, ``detached_parts``).
     paper_labels : int32, the leaves of the hierarchy: Definition 9 with the connectivity
         rule (``labeling="forest"``) or the watershed labeling; ``labels`` is
         ``mapping[paper_labels]`` for ``mapping = core.cut_hierarchy(hierarchy, merge)``.
@@ -152,16 +153,9 @@ def analyze(solid, border: str = "empty", merge: float = DEFAULT_MERGE,
     t = time.perf_counter()
     tree = region_hierarchy(leaves, of.opening, rr, portals, regions)
     times["hierarchy"] = time.perf_counter() - t
-
-    stats = {
-        "shape": tuple(int(n) for n in solid.shape),
-        "seconds": times,
-        "regions": len(regions),
-        "portals": len(portals),
-        "reassigned_voxels": fl.reassigned_voxels,
-        "detached_parts": fl.detached_parts,
-        "paper_regions": len(regions),
-    }
+    stats = {"shape": tuple(int(n) for n in solid.shape), "seconds": times,
+             "regions": len(regions), "portals": len(portals), "paper_regions": len(regions),
+             "reassigned_voxels": fl.reassigned_voxels, "detached_parts": fl.detached_parts}
     res = AnalysisResult(distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
                          labels=leaves, portals=portals, regions=regions, border=border,
                          stats=stats, paper_labels=leaves, hierarchy=tree, merge=0.0,
