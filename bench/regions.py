@@ -1,7 +1,7 @@
 """Are the regions the spaces a person would name? Issue 12's four measures, per labeling.
 
-    python bench/regions.py                 # default run (a few minutes): resolutions 64-256
-    python bench/regions.py --full          # 64-512, more shifts; long
+    python bench/regions.py                 # default run (about 3 minutes): resolutions 64-192
+    python bench/regions.py --full          # 64-512; long (an hour on a shared 2-core machine)
     python bench/regions.py --scenes ajar_door --resolutions 128 256 --no-real
 
 For every sample scene (``core.samples`` and ``core.sample_house``), every resolution that keeps
@@ -146,7 +146,8 @@ def labelings(solid, merge):
     return {"forest": base, "merged": core.merge_regions(base, merge), "watershed": ws}
 
 
-def run_samples(res_list, shifts, angles, merge, only=None):
+def run_samples(res_list, shifts, angles, merge, only=None, done=None):
+    """Score every labeling of every scene, resolution and move; ``done(rows)`` after each scene."""
     rows = []
     for name, scene in scenes().items():
         if only and name not in only:
@@ -161,7 +162,10 @@ def run_samples(res_list, shifts, angles, merge, only=None):
                                move=f"{move[0]} {move[1]}" if move[0] == "shift" else f"turn {move[2]}",
                                labeling=lab, **score(res.labels, res.distance, space, len(names)))
                     rows.append(row)
-                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s", flush=True)
+                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s, merged "
+                      f"{rows[-2]['regions']} regions, paper {rows[-3]['regions']}", flush=True)
+        if done:
+            done(rows)
     return rows
 
 
@@ -191,7 +195,10 @@ def load_real(name):
 
 
 def run_real(res_list, merge, pictures=True):
-    """Region counts against resolution on Sponza and OpenArena, and plan views at the finest."""
+    """Region counts against resolution on Sponza and OpenArena, and plan views at the finest.
+
+    The empty space analysed is the one 6-connected to the centre of the largest ball: the
+    meshes are not closed, and sealed cavities inside them would each count as a region."""
     rows = []
     for name in ("sponza_crytek_lowpoly", "oa_rpg3dm2"):
         mesh = load_real(name)
@@ -201,7 +208,10 @@ def run_real(res_list, merge, pictures=True):
         v, t = mesh[0], mesh[1]
         for n in res_list:
             grid = core.voxelize(v, t, resolution=n)
-            labs = labelings(grid.solid, merge)
+            # the space around the scene's largest ball: sealed cavities in the mesh are left out
+            dist = core.chessboard_distance(grid.solid)
+            seed = np.array(np.unravel_index(int(np.argmax(dist)), dist.shape))
+            labs = labelings(core.keep_reachable(grid.solid, seed[None]), merge)
             for lab, res in labs.items():
                 rows.append(dict(scene=name, resolution=n, labeling=lab, regions=len(res.regions),
                                  portals=len(res.portals)))
@@ -284,7 +294,7 @@ def write(rows, merges, real, args, seconds):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--full", action="store_true", help="resolutions 64-512, three shifts, two turns")
+    ap.add_argument("--full", action="store_true", help="resolutions 64-512 (real scenes 64-256)")
     ap.add_argument("--resolutions", type=int, nargs="+")
     ap.add_argument("--scenes", nargs="+", help="sample scenes to run (default: all)")
     ap.add_argument("--merge", type=float, default=core.DEFAULT_MERGE)
@@ -295,13 +305,14 @@ def main(argv=None):
     t = time.perf_counter()
     full = (64, 96, 128, 192, 256, 384, 512)
     res_list = args.resolutions or (full if args.full else (64, 96, 128, 192))
-    shifts = SHIFTS if args.full else SHIFTS[:2]
-    angles = (1.0, -1.0) if args.full else (1.0,)
-    rows = run_samples(res_list, shifts, angles, args.merge, args.scenes)
+    shifts, angles = SHIFTS[:2], (1.0,)
+    given = argv if argv is not None else sys.argv[1:]
+    rows = run_samples(res_list, shifts, angles, args.merge, args.scenes,
+                       done=lambda r: write(r, [], [], given, time.perf_counter() - t))
     merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
                         args.scenes) if args.merges else []
     real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
-    write(rows, merges, real, argv if argv is not None else sys.argv[1:], time.perf_counter() - t)
+    write(rows, merges, real, given, time.perf_counter() - t)
     print(markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
                                    "separated", "dust", "regions")))
 
