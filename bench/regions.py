@@ -267,6 +267,23 @@ def markdown(rows, cols):
     return head + "".join("| " + " | ".join(fmt(r[c]) for c in cols) + " |\n" for r in rows)
 
 
+RULE = """
+## The rule (core/hierarchy.py)
+
+The leaves are the paper's regions (Definition 9 with the connectivity rule). Steps, each a
+merge of two nodes of the tree at a level in [0, 1): (1) slivers, regions under 0.2 % of the
+empty volume of their connected space, join the neighbour they share the most faces with;
+(2) shallow regions, whose volume over portal area is under their own root opening (a
+doorway inside a wall, the gap between two columns, a window recess, the air over a table),
+join the neighbour they open onto most widely; both at level 0; (3) then neighbours merge in
+order of ``1 - p / max(rA, rB)``, p the portal's passage radius (the largest opening found on
+both sides of one of its faces), rA and rB the root openings. ``merge=t`` applies the steps
+of level below t: two regions merge when the biggest ball passing between them is more than
+(1 - t) times as wide as the biggest ball of the larger one. ``merge=0`` is the paper's
+labeling exactly.
+"""
+
+
 def write(rows, merges, real, args, seconds):
     with open(os.path.join(DOCS, "regions.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -287,7 +304,14 @@ def write(rows, merges, real, args, seconds):
                                                    "separated", "dust", "regions"))]
     if real:
         parts += ["\n## Region count against resolution on the shared scenes\n",
-                  markdown(real, ("scene", "resolution", "labeling", "regions", "portals"))]
+                  "The empty space 6-connected to the centre of the scene's largest ball"
+                  " (the meshes are open; sealed cavities inside them are left out).\n",
+                  markdown(real, ("scene", "resolution", "labeling", "regions", "portals")),
+                  "\nPlan views at the finest resolution, a horizontal slice at 30 % of the"
+                  " grid's height, portals in white:\n"]
+        for name in sorted({r["scene"] for r in real}):
+            parts.append(" ".join(f"![{name}, {lab}](regions_{name}_{lab}.png)" for lab in LABELINGS) + "\n")
+    parts.append(RULE)
     with open(os.path.join(DOCS, "regions.md"), "w") as fh:
         fh.write("\n".join(parts))
 

@@ -241,18 +241,18 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
 
     Examples
     --------
-    A room 9 voxels long cut in two by the labeling, with a closet behind a 1-voxel door:
+    A closed room 12 voxels long, labelled as two halves: the cut is as wide as the room, so
+    the step has level 0 and any positive ``merge`` joins them:
 
     >>> import numpy as np, core
-    >>> s = np.zeros((13, 7, 7), bool); s[9] = True; s[9, 3, 3] = False
-    >>> lab = np.zeros(s.shape, np.int32); lab[:5] = 1; lab[5:9] = 2; lab[9:] = 3; lab[s] = 0
-    >>> res = core.analyze(s, border="solid", merge=0)
-    >>> por = core.extract_portals(lab)
-    >>> reg = core.region_graph(lab, por, res.region_roots * 0, res.opening)
-    >>> reg = tuple(type(g)(g.label, g.voxel_count, [4, 4, 2][g.label - 1], g.neighbours) for g in reg)
+    >>> s = np.ones((14, 7, 7), bool); s[1:-1, 1:-1, 1:-1] = False
+    >>> lab = np.where(s, 0, 1 + (np.arange(14) >= 7)[:, None, None]).astype(np.int32)
+    >>> res = core.analyze(s, merge=0)
+    >>> por = core.extract_portals(lab, res.opening)
+    >>> reg = core.region_graph(lab, por, res.region_roots, res.opening)
     >>> tree = region_hierarchy(lab, res.opening, res.region_roots, por, reg)
-    >>> cut_hierarchy(tree, 0.35).tolist()
-    [0, 1, 1, 2]
+    >>> tree.level.tolist(), cut_hierarchy(tree, 0.45).tolist(), cut_hierarchy(tree, 0).tolist()
+    ([0.0], [0, 1, 1], [0, 1, 2])
     """
     del region_roots  # the root openings come with ``regions``
     n = len(regions)
