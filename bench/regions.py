@@ -39,7 +39,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
 from core import picture, samples  # noqa: E402
-from core.sample_house import house  # noqa: E402
+from core.sample_house import house, narrowest as house_narrowest  # noqa: E402
 
 DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs")
 LABELINGS = ("forest", "merged", "watershed")
@@ -62,7 +62,7 @@ def narrowest(scene) -> float:
         return p["exit_width"]
     if scene.name == "church":
         return min(p["arch_width"], p["column_spacing"] - p["column"])
-    return float(p["narrowest"])
+    return house_narrowest(scene)
 
 
 def resolutions(scene, candidates):

@@ -79,20 +79,46 @@ def _shell(size, t, slabs, holes):
     return out
 
 
+def narrowest(scene) -> float:
+    """The narrowest named passage of a house, metres: the gap beside the least open door leaf."""
+    return DOOR_W * math.sin(math.radians(min(scene.params["door_angles"])))
+
+
 def house(*, width=10.0, depth=8.0, storey=2.6, slab=0.2, wall=0.3, inner=0.15, row_depth=5.0,
           split=6.0, door_angles=(90.0, 35.0, 60.0, 20.0), door_x=(2.0, 7.0),
           arch=(2.0, 3.2, 2.2), stair_x=5.0, stair_width=1.0, steps=14) -> SampleScene:
     """A two-storey house of six rooms and a staircase (see the module notes).
 
-    Parameters are metres and degrees; ``door_angles`` are the opening angles of the doors of
-    the living room, the kitchen, bedroom 1 and bedroom 2; ``arch`` is (y0, y1, height) of the
-    archway between the living room and the kitchen.
+    Parameters
+    ----------
+    width, depth : outer size in x and y, metres.
+    storey, slab, wall, inner : clear height of a storey, floor thickness, outer and inner
+        wall thickness, metres.
+    row_depth, split : y of the wall between the south rooms and the hall / landing, and x of
+        the wall between the two south rooms.
+    door_angles : opening angles, degrees, of the doors of the living room, the kitchen,
+        bedroom 1 and bedroom 2 (the smallest sets the narrowest gap, :func:`narrowest`).
+    door_x : x of the hinge side of the west and east doors.
+    arch : (y0, y1, height) of the archway between the living room and the kitchen.
+    stair_x, stair_width, steps : start of the stair (it rises east, 0.25 m a step), its
+        width, and the number of steps from floor to floor.
+
+    Returns
+    -------
+    SampleScene named ``"house"`` with ``areas`` for the six rooms (living, kitchen, hall,
+    bedroom_1, bedroom_2, landing) and ``passages`` for the four doors, the arch and the stair
+    well.
+
+    Examples
+    --------
+    >>> h = house()
+    >>> sorted(h.areas), round(narrowest(h), 2)
+    (['bedroom_1', 'bedroom_2', 'hall', 'kitchen', 'landing', 'living'], 0.31)
     """
     params = dict(width=width, depth=depth, storey=storey, slab=slab, wall=wall, inner=inner,
                   row_depth=row_depth, split=split, door_angles=tuple(door_angles),
                   door_x=tuple(door_x), arch=tuple(arch), stair_x=stair_x,
                   stair_width=stair_width, steps=steps)
-    params["narrowest"] = min(DOOR_W * math.sin(math.radians(a)) for a in door_angles)
     t, sx, sy = wall, width, depth
     f0, f1 = slab, 2 * slab + storey                  # floor levels of the two storeys
     sz = 3 * slab + 2 * storey

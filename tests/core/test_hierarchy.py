@@ -31,7 +31,7 @@ def _passage_oracle(labels, opening, pair):
     return best
 
 
-@pytest.mark.parametrize("module", [core.hierarchy, core.watershed])
+@pytest.mark.parametrize("module", [core.hierarchy, core.watershed, core.sample_house])
 def test_docstring_examples_run(module):
     result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
@@ -188,7 +188,9 @@ def test_the_house_has_its_named_spaces_and_passages():
     h = core.sample_house.house()
     assert set(h.areas) == {"living", "kitchen", "hall", "bedroom_1", "bedroom_2", "landing"}
     assert {"door_bedroom_2", "arch", "stair_well"} <= set(h.passages)
-    assert h.params["narrowest"] == pytest.approx(0.9 * math.sin(math.radians(20)))
+    assert core.sample_house.narrowest(h) == pytest.approx(0.9 * math.sin(math.radians(20)))
+    again = core.sample_house.house(**h.params)  # the parameters rebuild the scene
+    np.testing.assert_array_equal(again.vertices, h.vertices)
     for p in h.parts:
         assert _closed(p.triangles), p.name
     v = h.vertices
