@@ -197,8 +197,8 @@ def load_real(name):
 def run_real(res_list, merge, pictures=True):
     """Region counts against resolution on Sponza and OpenArena, and plan views at the finest.
 
-    The empty space analysed is the one 6-connected to the centre of the largest ball: the
-    meshes are not closed, and sealed cavities inside them would each count as a region."""
+    Sealed cavities (6-connected empty spaces under 1 % of the empty volume) are made scene:
+    the meshes are not closed, and each cavity inside them would count as a region."""
     rows = []
     for name in ("sponza_crytek_lowpoly", "oa_rpg3dm2"):
         mesh = load_real(name)
@@ -208,10 +208,7 @@ def run_real(res_list, merge, pictures=True):
         v, t = mesh[0], mesh[1]
         for n in res_list:
             grid = core.voxelize(v, t, resolution=n)
-            # the space around the scene's largest ball: sealed cavities in the mesh are left out
-            dist = core.chessboard_distance(grid.solid)
-            seed = np.array(np.unravel_index(int(np.argmax(dist)), dist.shape))
-            labs = labelings(core.keep_reachable(grid.solid, seed[None]), merge)
+            labs = labelings(without_cavities(grid.solid), merge)
             for lab, res in labs.items():
                 rows.append(dict(scene=name, resolution=n, labeling=lab, regions=len(res.regions),
                                  portals=len(res.portals)))
@@ -220,6 +217,16 @@ def run_real(res_list, merge, pictures=True):
             for lab, res in labs.items():
                 plan(res, os.path.join(DOCS, f"regions_{name}_{lab}.png"))
     return rows
+
+
+def without_cavities(solid, share=0.01):
+    """``solid`` with every 6-connected empty space under ``share`` of the empty volume filled."""
+    from core.labeling import components6
+    comp = components6(~solid)
+    size = np.bincount(comp.reshape(-1))
+    small = size < share * size[1:].sum()
+    small[0] = False
+    return solid | small[comp]
 
 
 def plan(res, path, height=0.3):
@@ -304,8 +311,8 @@ def write(rows, merges, real, args, seconds):
                                                    "separated", "dust", "regions"))]
     if real:
         parts += ["\n## Region count against resolution on the shared scenes\n",
-                  "The empty space 6-connected to the centre of the scene's largest ball"
-                  " (the meshes are open; sealed cavities inside them are left out).\n",
+                  "Empty spaces (6-connected) holding at least 1 % of the empty volume; the"
+                  " meshes are open, and the sealed cavities inside them are left out.\n",
                   markdown(real, ("scene", "resolution", "labeling", "regions", "portals")),
                   "\nPlan views at the finest resolution, a horizontal slice at 30 % of the"
                   " grid's height, portals in white:\n"]
@@ -314,6 +321,17 @@ def write(rows, merges, real, args, seconds):
     parts.append(RULE)
     with open(os.path.join(DOCS, "regions.md"), "w") as fh:
         fh.write("\n".join(parts))
+
+
+def read_rows(path):
+    """The rows of a regions.csv, with numbers as numbers."""
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in ("completeness", "purity", "separated", "dust"):
+            r[k] = float(r[k])
+        r["resolution"], r["regions"] = int(r["resolution"]), int(r["regions"])
+    return rows
 
 
 def main(argv=None):
@@ -325,14 +343,19 @@ def main(argv=None):
     ap.add_argument("--merges", type=float, nargs="*", default=(0.2, 0.3, 0.4, 0.45, 0.5, 0.6, 0.7),
                     help="merge values to compare (empty: skip)")
     ap.add_argument("--no-real", action="store_true", help="skip Sponza and OpenArena")
+    ap.add_argument("--reuse", action="store_true",
+                    help="read the sample scenes' rows from docs/regions.csv instead of computing them")
     args = ap.parse_args(argv)
     t = time.perf_counter()
     full = (64, 96, 128, 192, 256, 384, 512)
     res_list = args.resolutions or (full if args.full else (64, 96, 128, 192))
     shifts, angles = SHIFTS[:2], (1.0,)
     given = argv if argv is not None else sys.argv[1:]
-    rows = run_samples(res_list, shifts, angles, args.merge, args.scenes,
-                       done=lambda r: write(r, [], [], given, time.perf_counter() - t))
+    if args.reuse:
+        rows = read_rows(os.path.join(DOCS, "regions.csv"))
+    else:
+        rows = run_samples(res_list, shifts, angles, args.merge, args.scenes,
+                           done=lambda r: write(r, [], [], given, time.perf_counter() - t))
     merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
                         args.scenes) if args.merges else []
     real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
