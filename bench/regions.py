@@ -297,7 +297,8 @@ def write(rows, merges, real, args, seconds):
         w.writeheader()
         w.writerows(rows)
     parts = [f"# Regions a person would name: the benchmark\n\n`python bench/regions.py {' '.join(args)}`"
-             f" ({seconds:.0f} s; machine shared with other jobs). Measures as in the module"
+             f" ({seconds:.0f} s{'; the sample rows read back from docs/regions.csv' if '--reuse' in args else ''};"
+             " machine shared with other jobs). Measures as in the module"
              " docstring of `bench/regions.py`; every row of `docs/regions.csv` is one scene,"
              " resolution, move (sub-voxel shift or 1 degree turn) and labeling.\n",
              f"Goals (issue 12): completeness and purity >= 0.95, dust <= 0.01, region count"
