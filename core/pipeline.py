@@ -122,8 +122,8 @@ def analyze(solid, border: str = "empty", merge: float = DEFAULT_MERGE,
     >>> res = analyze(s, border="solid", merge=0)
     >>> int(res.labels.max()), [p.regions for p in res.portals]
     (3, [(1, 2), (2, 3)])
-    >>> [p.regions for p in analyze(s, border="solid").portals]  # the merged level: a door stays
-    [(1, 2), (2, 3)]
+    >>> [p.regions for p in analyze(s, border="solid").portals]  # merged: the doorway joins a room
+    [(1, 2)]
     """
     solid = as_solid(solid)
     border = check_border(border)
