@@ -35,6 +35,7 @@ bench: $(VENV)/.installed
 	$(PY) bench/bench_voxelize.py
 	$(PY) bench/claims.py
 	$(PY) bench/sweep.py --out docs
+	$(PY) bench/regions.py
 	$(PY) bench/light_portals_fit.py
 	$(PY) bench/light_portals.py
 	$(PY) bench/light_portals_chart.py

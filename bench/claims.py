@@ -54,21 +54,22 @@ CASES = (
 _CACHE = {}
 
 
-def prepare(scene_name, resolution):
-    """Voxelize and analyse a sample scene once per (scene, resolution)."""
-    key = (scene_name, resolution)
+def prepare(scene_name, resolution, merge=0.0):
+    """Voxelize and analyse a sample scene once per (scene, resolution, merge). The paper's
+    claims are about its regions: ``merge=0`` by default."""
+    key = (scene_name, resolution, merge)
     if key not in _CACHE:
         s = samples.sample_scene(scene_name)
         t = time.perf_counter()
         grid = core.voxelize(s.vertices, s.triangles, resolution=resolution, fill=True)
-        res = core.analyze(grid)
+        res = core.analyze(grid, merge=merge)
         _CACHE[key] = (s, grid, res, core.RayScene(s.vertices, s.triangles), time.perf_counter() - t)
     return _CACHE[key]
 
 
-def run_case(case: Case, resolution=None, rays=128, seed=0):
+def run_case(case: Case, resolution=None, rays=128, seed=0, merge=0.0):
     """Rows ``{strategy, rays, exit, reach, hit_first, seconds}`` for local, portal and portal+visibility."""
-    s, grid, res, scene, _ = prepare(case.scene, resolution or case.resolution)
+    s, grid, res, scene, _ = prepare(case.scene, resolution or case.resolution, merge)
     o = s.points[case.origin]
     tgt_pt = s.points[case.target]
     goal = res.region_at(tgt_pt)

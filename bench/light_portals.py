@@ -1,7 +1,7 @@
 """Cycles light portals made from the openings, measured at equal samples and at equal time.
 
     .venv/bin/python bench/light_portals.py [--quick] [--repeats 2] [--out docs]
-    .venv-light/bin/python bench/light_portals_chart.py          # the charts (matplotlib)
+    .venv/bin/python bench/light_portals_chart.py                # the charts (matplotlib; make bench installs it)
 
 Scenes (``core.sample_daylit``): the daylit interior (three windows, an open door, a back room
 behind a door ajar) under a uniform white sky and under a Sky Texture, and the Ajar Door with a

@@ -8,7 +8,9 @@ data, in the order it flows:
   triangles (:class:`RayScene`, Embree via embreex or NumPy);
 - :mod:`core.analysis` - the paper's stages: D∞ (Definition 2), Ω∞ and the opening forest
   (4, 7), LΩ, region roots and Lf (5-9), portals and the region graph (10-12), all run by
-  :func:`analyze`, whose :class:`AnalysisResult` knows its grid's frame in the world;
+  :func:`analyze`, whose :class:`AnalysisResult` knows its grid's frame in the world; then
+  the region hierarchy over the paper's regions (:func:`region_hierarchy`,
+  :func:`merge_regions`: ``merge=0`` is the paper, the default the spaces a person would name);
 - :mod:`core.rays` - Section 4: routes, :func:`sample_rays` (local or through portals, with
   solid-angle pdfs), :func:`trace_outcomes`, :func:`check_passage`;
 - :mod:`core.lights` - the openings to the world as rectangles for a renderer's light
@@ -23,20 +25,27 @@ pipeline call that the add-on, the command line, the demo and the tests share;
 
 from . import budget, scenes
 from .analysis import (
+                       DEFAULT_MERGE,
                        AnalysisResult,
                        ForestLabeling,
                        OpeningForest,
                        Portal,
                        Region,
+                       RegionHierarchy,
                        analyze,
                        chessboard_distance,
+                       cut_hierarchy,
                        extract_portals,
                        forest_labeling,
                        forest_roots,
+                       merge_regions,
                        opening_forest,
                        opening_labeling,
+                       passage_radius,
                        region_graph,
+                       region_hierarchy,
                        region_roots,
+                       watershed_labels,
 )
 from .budget import estimate_bytes, suggest_resolution
 from .extract import Cancelled, Extraction, Job, extract
@@ -63,6 +72,9 @@ __all__ = [
     "AnalysisResult", "ForestLabeling", "OpeningForest", "Portal", "Region", "analyze", "chessboard_distance",
     "extract_portals", "forest_labeling", "forest_roots", "opening_forest", "opening_labeling",
     "region_graph", "region_roots",
+    # the region hierarchy (the spaces a person would name) and the watershed labeling
+    "DEFAULT_MERGE", "RegionHierarchy", "cut_hierarchy", "merge_regions", "passage_radius",
+    "region_hierarchy", "watershed_labels",
     # rays
     "OUTCOMES", "PassageClosedWarning", "RayOutcomes", "Rays", "ShadowWarning", "check_passage",
     "reaches_box", "route", "sample_rays", "trace_outcomes",

@@ -108,7 +108,8 @@ def extract_stages(vertices, triangles, settings: Settings | None = None):
 
     yield "analyze", 0.3
     t = time.perf_counter()
-    res = analyze_checked(grid, settings.border, settings.labeling, resolve_threads(settings.threads))
+    res = analyze_checked(grid, settings.border, settings.labeling, resolve_threads(settings.threads),
+                          settings.merge)
     seconds.update({k: float(x) for k, x in res.stats["seconds"].items()})
     seconds["analyze"] = time.perf_counter() - t
 
@@ -131,6 +132,8 @@ def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
         "voxels": int(grid.solid.size),
         "scene_voxels": int(grid.solid.sum()),
         "regions": len(res.regions),
+        "paper_regions": res.stats["paper_regions"],
+        "merge": res.merge,
         "portals": len(res.portals),
         "portal_faces": int(sum(p.face_count for p in res.portals)),
         "portal_polygons": len(pp),

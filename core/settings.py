@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .analysis.hierarchy import DEFAULT_MERGE, check_merge
 from .analysis.parallel import resolve_threads
 from .analysis.pipeline import check_labeling
 from .analysis.validate import check_border
@@ -36,7 +37,10 @@ class Settings:
     seeds : tuple of (x, y, z) world points or None: keep only the empty space 6-connected
         to one of them (:func:`core.keep_reachable`).
     border : {"empty", "solid"}, what lies outside the grid (:func:`core.analyze`).
-    labeling : {"forest", "opening"}, Lf (Definition 9, the paper's method) or LΩ (Definition 6).
+    labeling : {"forest", "opening", "watershed"}, the paper's regions: Lf (Definition 9, the
+        paper's method), LΩ (Definition 6), or the watershed of its future work.
+    merge : float in [0, 1], the level of the region hierarchy (0: the paper's regions; the
+        default, :data:`core.DEFAULT_MERGE`, the spaces a person would name).
     max_bytes : int, refuse grids whose voxelizing and analysis would need more memory.
     threads : int or None, threads for the analysis' sweeps (None: every core); the result is
         the same for any count.
@@ -55,6 +59,7 @@ class Settings:
     seeds: tuple | None = None
     border: str = "empty"
     labeling: str = "forest"
+    merge: float = DEFAULT_MERGE
     max_bytes: int = DEFAULT_MAX_BYTES
     threads: int | None = None
 
@@ -71,6 +76,7 @@ class Settings:
             object.__setattr__(self, "threads", resolve_threads(self.threads))
         check_border(self.border)
         check_labeling(self.labeling)
+        object.__setattr__(self, "merge", check_merge(self.merge))
         if isinstance(self.max_bytes, bool) or not isinstance(self.max_bytes, (int, np.integer)) or self.max_bytes <= 0:
             raise ValueError(f"the memory budget must be a positive number of bytes (> 0); got {self.max_bytes!r}")
         if res is not None:

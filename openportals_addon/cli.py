@@ -40,7 +40,9 @@ def _parser():
         size.add_argument("--narrowest-opening", type=float, metavar="WIDTH",
                           help="choose the resolution that keeps an opening this wide open (scene units, > 0)")
         sp.add_argument("--budget-mb", type=float, help="memory budget in MB (> 0)")
-        sp.add_argument("--labeling", choices=["forest", "opening"])
+        sp.add_argument("--labeling", choices=["forest", "opening", "watershed"])
+        sp.add_argument("--merge", type=float, help="level of the region hierarchy, 0 (the paper's regions) to 1; "
+                        f"default {core.DEFAULT_MERGE}")
         sp.add_argument("--collection", help="only the objects of this collection")
         sp.add_argument("--bounds", help="name of an object whose bounding box is the grid")
 
@@ -81,7 +83,7 @@ def overrides_of(a) -> dict:
         if not a.budget_mb > 0:
             raise UsageError(f"--budget-mb must be a positive number of MB (> 0); got {a.budget_mb:g}")
         ov["max_bytes"] = int(a.budget_mb * 2**20)
-    for key in ("border", "labeling"):
+    for key in ("border", "labeling", "merge"):
         if getattr(a, key, None) is not None:
             ov[key] = getattr(a, key)
     try:

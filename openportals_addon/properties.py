@@ -66,7 +66,13 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
     labeling: EnumProperty(
         name="Labeling", default="FOREST",
         items=[("FOREST", "Opening Forest", "Regions grown from the opening forest (Definition 9)"),
-               ("OPENING", "Opening", "Regions of constant opening (Definition 6)")])
+               ("OPENING", "Opening", "Regions of constant opening (Definition 6)"),
+               ("WATERSHED", "Watershed", "The opening map flooded from the region roots (the paper's future work)")])
+    merge: FloatProperty(
+        name="Merge", default=core.DEFAULT_MERGE, min=0.0, max=1.0, subtype="FACTOR",
+        description="Merge the paper's regions into the spaces a person would name: two regions join when the "
+                    "widest ball passing between them is more than (1 - Merge) times the larger one's "
+                    "(0: the paper's regions)")
     source: EnumProperty(
         name="Objects", default="VISIBLE",
         items=[("VISIBLE", "Visible Meshes", "Every visible mesh of the view layer, instances expanded"),
@@ -102,7 +108,8 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                   voxel_size=float(self.voxel_size) if self.size_mode == "VOXEL_SIZE" else None,
                   narrowest_opening=float(self.narrowest_opening) if self.size_mode == "OPENING" else None,
                   max_bytes=int(self.memory_budget_mb * 2**20), border=self.border.lower(),
-                  labeling=self.labeling.lower(), fill=bool(self.fill), bounds=bounds, seeds=seeds,
+                  labeling=self.labeling.lower(), merge=float(self.merge), fill=bool(self.fill),
+                  bounds=bounds, seeds=seeds,
                   threads=threads_preference())
         kw.update(overrides)
         return core.Settings(**kw)

@@ -21,6 +21,16 @@ def scatter_on_roots(out: np.ndarray, roots_labels: np.ndarray, keys: np.ndarray
             out[k[lo:lo + CHUNK][sel]] = v[lo:lo + CHUNK][sel]
 
 
+def max_on_roots(out: np.ndarray, roots_labels: np.ndarray, keys: np.ndarray, values: np.ndarray) -> None:
+    """``out[k] = max(out[k], values[x])`` over the voxels x with ``keys[x] == k`` where
+    ``roots_labels`` is not 0 (the largest root opening of each, possibly merged, region)."""
+    rl, k, v = roots_labels.reshape(-1), keys.reshape(-1), values.reshape(-1)
+    for lo in range(0, rl.size, CHUNK):
+        sel = np.flatnonzero(rl[lo:lo + CHUNK])
+        if sel.size:
+            np.maximum.at(out, k[lo:lo + CHUNK][sel], v[lo:lo + CHUNK][sel])
+
+
 def bincount(labels: np.ndarray, length: int) -> np.ndarray:
     """``np.bincount(labels.ravel(), minlength=length)`` without its int64 copy of the grid."""
     lab = labels.reshape(-1)

@@ -3,21 +3,24 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from ..budget import check_analysis, release_free_memory
 from ..voxels.grid import VoxelGrid, as_solid
 from .distance import chessboard_distance
+from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
 from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
 from .opening import opening_forest
 from .parallel import resolve_threads
 from .portals import extract_portals, region_graph
 from .result import AnalysisResult
 from .validate import check_border
+from .watershed import watershed_labels
 
-STAGES = ("distance", "opening", "labels", "portals")
-LABELINGS = ("forest", "opening")
+STAGES = ("distance", "opening", "labels", "portals", "hierarchy")
+LABELINGS = ("forest", "opening", "watershed")
 
 
 def check_labeling(labeling: str) -> str:
@@ -26,9 +29,10 @@ def check_labeling(labeling: str) -> str:
     return labeling
 
 
-def analyze(grid, border: str = "empty", *, labeling: str = "forest", max_bytes=None,
-            threads=None) -> AnalysisResult:
-    """Run the paper's Sections 3.1-3.4 on a voxel grid.
+def analyze(grid, border: str = "empty", *, merge: float = DEFAULT_MERGE, labeling: str = "forest",
+            max_bytes=None, threads=None) -> AnalysisResult:
+    """Run the paper's Sections 3.1-3.4 on a voxel grid, then merge its regions into the
+    spaces a person would name (:mod:`core.analysis.hierarchy`).
 
     Parameters
     ----------
@@ -39,9 +43,17 @@ def analyze(grid, border: str = "empty", *, labeling: str = "forest", max_bytes=
     border : {"empty", "solid"}
         What lies outside the grid: nothing (``"empty"``, the paper's convention; the grid
         must then hold a scene voxel) or scene (``"solid"``, as if padded by one layer of S).
-    labeling : {"forest", "opening"}
-        The regions ``labels`` holds: the opening-forest labeling Lf (Definition 9, with the
-        connectivity rule), or the opening labeling LΩ (Definition 6).
+    merge : float in [0, 1]
+        The level of the region hierarchy to return (:func:`core.cut_hierarchy`): 0 gives the
+        paper's regions exactly; the default (0.45, ``core.DEFAULT_MERGE``) joins slivers,
+        passages and recesses to a neighbour and merges two regions when the largest ball
+        passing between them is more than 55 % as wide as the largest ball of the larger one
+        (see :mod:`core.analysis.hierarchy` for the rule and what it means in metres).
+    labeling : {"forest", "opening", "watershed"}
+        The leaves of the hierarchy (``paper_labels``): the opening-forest labeling Lf
+        (Definition 9, with the connectivity rule), the opening labeling LΩ (Definition 6), or
+        the paper's future-work watershed of the opening map seeded by the region roots
+        (:func:`core.watershed_labels`).
     max_bytes : int or None
         Memory the analysis may use. A grid that needs more is refused before anything is
         allocated, with the bytes it needs and the largest resolution that fits. None:
@@ -60,11 +72,13 @@ def analyze(grid, border: str = "empty", *, labeling: str = "forest", max_bytes=
 
     >>> import numpy as np
     >>> s = np.zeros((9, 5, 5), bool); s[4] = True; s[4, 2, 2] = False
-    >>> res = analyze(s, border="solid")
+    >>> res = analyze(s, border="solid", merge=0)
     >>> int(res.labels.max()), [p.regions for p in res.portals]
     (3, [(1, 2), (2, 3)])
+    >>> [p.regions for p in analyze(s, border="solid").portals]  # merged: the doorway joins a room
+    [(1, 2)]
     """
-    border, labeling = check_border(border), check_labeling(labeling)
+    border, labeling, merge = check_border(border), check_labeling(labeling), check_merge(merge)
     threads = resolve_threads(threads)
     shape = np.shape(grid.solid if isinstance(grid, VoxelGrid) else grid)
     if len(shape) == 3:  # before as_solid, which may copy; it refuses other ranks
@@ -73,10 +87,21 @@ def analyze(grid, border: str = "empty", *, labeling: str = "forest", max_bytes=
         grid = VoxelGrid(as_solid(grid))
     else:
         grid = grid.with_solid(as_solid(grid.solid))
-    return analyze_checked(grid, border, labeling, threads)
+    return analyze_checked(grid, border, labeling, threads, merge)
 
 
-def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1) -> AnalysisResult:
+def _leaves(labeling, fl, of, rr, solid):
+    """The paper's regions of the chosen labeling, and the roots that give their openings."""
+    if labeling == "forest":
+        return fl.labels, rr
+    if labeling == "watershed":
+        return watershed_labels(of.opening, rr, solid), rr
+    lab = opening_labeling(of.opening)  # LΩ regions are their own roots: one opening each
+    return lab, lab
+
+
+def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1,
+                    merge: float = DEFAULT_MERGE) -> AnalysisResult:
     """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``)."""
     solid = grid.solid
     times = {}
@@ -95,26 +120,47 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
     release_free_memory()
     fl = forest_labeling(of.forest, rr, solid, of.opening)
     moved, parts = fl.reassigned_voxels, fl.detached_parts
-    labels = fl.labels if labeling == "forest" else opening_labeling(of.opening)
+    leaves, roots = _leaves(labeling, fl, of, rr, solid)
     del fl  # its definition_labels would stay alive through the portals (4 bytes a voxel)
     release_free_memory()
     times["labels"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    portals = extract_portals(labels)
-    # LΩ regions are their own roots: every voxel of an opening region has the same opening
-    regions = region_graph(labels, portals, rr if labeling == "forest" else labels, of.opening)
+    portals = extract_portals(leaves, of.opening, grid.origin, grid.voxel_size)
+    regions = region_graph(leaves, portals, roots, of.opening, grid.voxel_size)
     times["portals"] = time.perf_counter() - t
 
-    stats = {
-        "shape": tuple(int(n) for n in solid.shape),
-        "seconds": times,
-        "regions": len(regions),
-        "portals": len(portals),
-        "reassigned_voxels": moved,
-        "detached_parts": parts,
-        "threads": threads,
-    }
-    return AnalysisResult(grid=grid, distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
-                          labels=labels, portals=portals, regions=regions, border=border,
-                          labeling=labeling, stats=stats)
+    t = time.perf_counter()
+    tree = region_hierarchy(leaves, of.opening, roots, portals, regions)
+    times["hierarchy"] = time.perf_counter() - t
+    stats = {"shape": tuple(int(n) for n in solid.shape), "seconds": times, "regions": len(regions),
+             "portals": len(portals), "paper_regions": len(regions), "reassigned_voxels": moved,
+             "detached_parts": parts, "threads": threads}
+    res = AnalysisResult(grid=grid, distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
+                         labels=leaves, portals=portals, regions=regions, border=border, labeling=labeling,
+                         stats=stats, paper_labels=leaves, leaf_roots=roots, hierarchy=tree, merge=0.0)
+    return merge_regions(res, merge) if merge != 0 else res
+
+
+def merge_regions(result: AnalysisResult, merge: float = DEFAULT_MERGE) -> AnalysisResult:
+    """Another level of the region hierarchy, without recomputing distance and opening.
+
+    Parameters
+    ----------
+    result : :class:`AnalysisResult` from :func:`analyze` (any ``merge``).
+    merge : float in [0, 1], as in :func:`analyze`.
+
+    Returns
+    -------
+    AnalysisResult equal to ``analyze(grid, border, merge=merge, labeling=...)``: new
+    ``labels``, ``portals``, ``regions``, ``merge`` and region and portal counts in ``stats``.
+    """
+    merge = check_merge(merge)
+    t = time.perf_counter()
+    leaves = result.paper_labels
+    labels = leaves if merge == 0 else cut_hierarchy(result.hierarchy, merge)[leaves]
+    portals = extract_portals(labels, result.opening, result.origin, result.voxel_size)
+    regions = region_graph(labels, portals, result.leaf_roots, result.opening, result.voxel_size)
+    stats = dict(result.stats, regions=len(regions), portals=len(portals))
+    stats["seconds"] = dict(stats["seconds"], merge=time.perf_counter() - t)
+    return replace(result, labels=labels, portals=portals, regions=regions, merge=merge, stats=stats)

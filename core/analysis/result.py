@@ -26,14 +26,22 @@ class AnalysisResult:
     parents : the same forest as the core keeps it: int32 (int64 for 2**31 voxels or more).
     opening_labels : int32, LΩ (Definitions 5-6), 0 on S; computed on first access.
     region_roots : int32, region-root labels (Definition 8) on root voxels, 0 elsewhere.
-    labels : int32, the regions of the chosen labeling, 0 on S: Definition 9 with the
-        connectivity rule (``labeling="forest"``) or LΩ (``"opening"``).
-    portals : tuple of :class:`core.Portal`, sorted by region pair (Definition 12).
-    regions : tuple of :class:`core.Region`, the region graph, in label order.
+    labels : int32, the regions at the chosen ``merge`` level, 0 on S (``merge=0``: the
+        paper's regions, ``paper_labels``).
+    portals : tuple of :class:`core.Portal` of ``labels``, sorted by region pair (Definition 12).
+    regions : tuple of :class:`core.Region`, the region graph of ``labels``, in label order.
     border : the border convention used.
-    labeling : the labeling ``labels`` holds.
-    stats : dict with seconds per stage, region and portal counts, and what the
-        connectivity rule did (``reassigned_voxels``, ``detached_parts``).
+    labeling : the leaves' labeling: ``"forest"`` (Definition 9 with the connectivity rule),
+        ``"opening"`` (LΩ, Definition 6) or ``"watershed"``.
+    stats : dict with seconds per stage, region and portal counts (``regions`` at the chosen
+        level, ``paper_regions`` the leaves), and what the connectivity rule did
+        (``reassigned_voxels``, ``detached_parts``).
+    paper_labels : int32, the leaves of the hierarchy; ``labels`` is ``mapping[paper_labels]``
+        for ``mapping = core.cut_hierarchy(hierarchy, merge)``.
+    leaf_roots : int32, the roots whose opening a region reports (``region_roots``, or the
+        LΩ regions themselves).
+    hierarchy : :class:`core.RegionHierarchy` over ``paper_labels``.
+    merge : the level ``labels`` is cut at (0 = ``paper_labels``).
 
     Notes
     -----
@@ -52,6 +60,10 @@ class AnalysisResult:
     border: str
     labeling: str
     stats: dict
+    paper_labels: np.ndarray = field(default=None, repr=False)
+    leaf_roots: np.ndarray = field(default=None, repr=False)
+    hierarchy: object = field(default=None, repr=False)
+    merge: float = 0.0
 
     @cached_property
     def forest(self) -> np.ndarray:
@@ -60,7 +72,7 @@ class AnalysisResult:
     @cached_property
     def opening_labels(self) -> np.ndarray:
         if self.labeling == "opening":
-            return self.labels
+            return self.paper_labels
         return opening_labeling(self.opening)
 
     @property
@@ -75,6 +87,8 @@ class AnalysisResult:
     def nbytes(self) -> int:
         """Bytes held by the arrays made so far (portal faces included)."""
         arrays = [self.distance, self.opening, self.parents, self.region_roots, self.labels]
+        arrays += [a for a in (self.paper_labels, self.leaf_roots)
+                   if a is not None and all(a is not b for b in arrays)]
         arrays += [self.__dict__[k] for k in ("forest", "opening_labels") if k in self.__dict__]
         return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in self.portals)
 

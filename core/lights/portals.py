@@ -254,7 +254,12 @@ def _dedupe(rects, vs, worldward=False):
 def light_portals(result, *, min_size=None, exterior=None) -> LightPortals:
     """The openings of an analysis (:class:`core.AnalysisResult`, best with ``border="empty"``
     and padding air around the scene) as world rectangles: :func:`light_portals_of_labels` on
-    the result's labels, portals and grid."""
+    the paper's regions (``merge=0``: merged regions can join a room to the air outside its
+    window), their portals and the result's grid."""
+    if result.merge:
+        from ..analysis.pipeline import merge_regions
+
+        result = merge_regions(result, 0)
     g = result.grid
     return light_portals_of_labels(result.labels, g.solid, result.portals, g.origin, g.voxel_size,
                                    min_size=min_size, exterior=exterior)

@@ -1,17 +1,19 @@
 """Scenes as plain arrays: the product's sample scenes (shipped); synthetic grids and an OBJ
 reader for tests and benchmarks (:mod:`.synthetic`, :mod:`.obj`, left out of the extension).
 
-Lamp-lit samples (:mod:`.samples`: the ajar door, the corridor, the church) and samples lit
-only by the sky through their openings (:mod:`.daylit`), one registry: :func:`sample_scene`.
+Lamp-lit samples (:mod:`.samples`: the ajar door, the corridor, the church; :mod:`.house`, a
+two-storey house of six rooms) and samples lit only by the sky through their openings
+(:mod:`.daylit`), one registry: :func:`sample_scene`.
 Every module here needs NumPy alone, so ``tools/make_sample_blends.py`` can load this package
 by path inside a stock Blender.
 """
 
-from . import daylit, samples
+from . import daylit, house, samples
 from .samples import SampleScene
 
-SAMPLE_NAMES = samples.SAMPLE_NAMES + daylit.DAYLIT_NAMES
+SAMPLE_NAMES = samples.SAMPLE_NAMES + ("house",) + daylit.DAYLIT_NAMES
 _BUILDERS = {**{n: samples.sample_scene for n in samples.SAMPLE_NAMES},
+             "house": lambda _name, **params: house.house(**params),
              **{n: daylit.daylit_scene for n in daylit.DAYLIT_NAMES}}
 
 

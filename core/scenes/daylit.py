@@ -2,11 +2,11 @@
 
 - :func:`daylit` - a main room with three windows of different sizes and an open door to the
   outside, and a back room behind a door ajar (no window of its own).
-- :func:`ajar_door_to_sky` - the paper's Ajar Door (:func:`core.samples.ajar_door`) with a
+- :func:`ajar_door_to_sky` - the paper's Ajar Door (:func:`core.scenes.samples.ajar_door`) with a
   window in the back room's far wall, so the world reaches it (the light of the paper's
   scene becomes the sky seen through that window).
 
-Both return a :class:`core.samples.SampleScene` whose ``passages`` are the exact openings as
+Both return a :class:`core.scenes.samples.SampleScene` whose ``passages`` are the exact openings as
 the generator made them: a rectangle on the inner face of the wall, given as a ``(lo, hi)``
 box of zero thickness along the wall's normal. :func:`passage_rectangle` turns one into a
 centre, an inward unit normal and two half-extent vectors. :data:`EXTERIOR` and
@@ -113,7 +113,7 @@ def daylit(*, main_length=6.0, depth=6.0, back_length=3.0, height=3.0, wall=0.2,
 def ajar_door_to_sky(*, window=(4.0, 5.4, 1.0, 2.2), **params) -> SampleScene:
     """The Ajar Door with a window ``(x0, x1, z0, z1)`` in the back room's far (north) wall.
 
-    Every other part, point and area is :func:`core.samples.ajar_door`'s (same ``params``);
+    Every other part, point and area is :func:`core.scenes.samples.ajar_door`'s (same ``params``);
     the walls are rebuilt with the same helpers so the window is a clean hole.
     """
     base = ajar_door(**params)

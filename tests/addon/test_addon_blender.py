@@ -340,6 +340,7 @@ def test_ray_bundle_counts_are_the_cores_on_the_same_rays(ajar, addon):
     scene.cursor.location = tuple(conftest.AJAR.points["back_room"])
     p = scene.openportals
     p.ray_count, p.ray_strategy, p.ray_seed = 150, "PORTAL", 3
+    p.size_mode, p.narrowest_opening = "OPENING", conftest.AJAR.narrowest_passage  # the door gap stays open
     assert bpy.ops.openportals.ray_bundle() == {"FINISHED"}
     got = p.ray_stats
     ex, v, t = session.current(bpy.context, scene)

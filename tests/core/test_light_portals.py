@@ -65,7 +65,7 @@ def _match(rects, axis, lo, hi, normal_sign, vs=1.0, origin=(0.0, 0.0, 0.0)):
 def test_one_rectangle_per_hole_in_voxel_rooms(seed):
     rng = np.random.default_rng(seed)
     solid, holes = _room(rng, n_holes=int(rng.integers(1, 4)))
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     lp = light_portals_of_labels(res.labels, solid, res.portals, np.zeros(3), 1.0)
     assert len(lp.exterior) == len(holes)
     for axis, side, lo, hi in holes:
@@ -80,7 +80,7 @@ def test_one_rectangle_per_hole_in_voxel_rooms(seed):
 def test_world_units_and_explicit_exterior():
     rng = np.random.default_rng(3)
     solid, holes = _room(rng, n_holes=2)
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     origin, vs = np.array([-2.0, 5.0, 0.25]), 0.05
     lp = light_portals_of_labels(res.labels, solid, res.portals, origin, vs)
     outside = np.ones(solid.shape, bool)
@@ -94,13 +94,13 @@ def test_world_units_and_explicit_exterior():
 def test_a_closed_room_has_no_opening_and_a_doorway_between_rooms_is_interior():
     rng = np.random.default_rng(5)
     solid, _ = _room(rng, n_holes=0)
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     assert light_portals_of_labels(res.labels, solid, res.portals, np.zeros(3), 1.0).exterior == ()
     # a dividing wall with a doorway, no hole to the world
     mid = solid.shape[0] // 2
     solid[mid:mid + 2, 3:-3, 3:-3] = True
     solid[mid:mid + 2, 8:13, 3:14] = False
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     lp = light_portals_of_labels(res.labels, solid, res.portals, np.zeros(3), 1.0)
     assert lp.exterior == ()
     assert len(_match(lp.interior, 0, (mid, 8, 3), (mid + 2, 13, 14), 1)) == 1
@@ -180,7 +180,7 @@ def test_min_size_skips_the_small_window():
 ])
 def test_bad_input_is_refused_in_words(kw, words):
     solid, _ = _room(np.random.default_rng(0), n_holes=1)
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     args = dict(labels=res.labels, solid=solid, portals=res.portals, origin=np.zeros(3), voxel_size=1.0)
     args.update(kw)
     pos = [args.pop(k) for k in ("labels", "solid", "portals", "origin", "voxel_size")]
@@ -195,7 +195,7 @@ def test_docstring_example_runs():
 
 def test_exterior_given_as_region_labels_is_the_default_for_padding_air():
     solid, holes = _room(np.random.default_rng(8), n_holes=2)
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     default = light_portals_of_labels(res.labels, solid, res.portals, np.zeros(3), 1.0)
     given = light_portals_of_labels(res.labels, solid, res.portals, np.zeros(3), 1.0, exterior=default.exterior_labels)
     assert [r.centre.tolist() for r in given.exterior] == [r.centre.tolist() for r in default.exterior]
@@ -208,7 +208,7 @@ def test_a_shaft_open_to_the_sky_gets_its_portal_at_the_mouth():
     solid[3:21, 3:21, 3:18] = False            # the room; its ceiling is z = 18..19
     solid[7:15, 7:15, 20:30] = True            # a chimney on the roof ...
     solid[9:13, 9:13, 18:30] = False           # ... and its 4 x 4 shaft, 12 voxels deep
-    res = core.analyze(solid, border="empty")
+    res = core.analyze(solid, border="empty", merge=0)
     lp = light_portals_of_labels(res.labels, solid, res.portals, np.zeros(3), 1.0)
     assert len(lp.exterior) == 1
     r = lp.exterior[0]

@@ -1,4 +1,4 @@
-"""core.samples: the sample scenes are closed, non-overlapping boxes with the stated layout."""
+"""core.scenes.samples: the sample scenes are closed, non-overlapping boxes with the stated layout."""
 
 import itertools
 

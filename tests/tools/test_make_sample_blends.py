@@ -1,4 +1,4 @@
-"""The committed sample_blends/ are what tools/make_sample_blends.py builds from core.samples."""
+"""The committed sample_blends/ are what tools/make_sample_blends.py builds from core.scenes.samples."""
 
 import os
 
