@@ -5,7 +5,7 @@ VENV2  := .venv-np2
 PY     := $(VENV)/bin/python
 PY2    := $(VENV2)/bin/python
 
-.PHONY: demo test test-core test-np2 bench extension clean
+.PHONY: demo test test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup bench extension clean
 
 $(VENV)/.installed: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -17,14 +17,64 @@ $(VENV2)/.installed: requirements-np2.txt
 	$(PY2) -m pip install --quiet -r requirements-np2.txt
 	touch $@
 
+# The version matrix (docs/versions.md): bpy 4.2 LTS and 4.5 LTS on Python 3.11, one venv each;
+# bpy 5.2 LTS on the Python 3.13 of the Debian trixie root (tools/blender_root.sh), its cp313
+# wheels downloaded on the host and installed with pip --target (pip in the root has no index).
+PYTHON311 ?= python3.11
+WHEELS52  := .cache/wheels-bpy52
+SITE52    := .venv-bpy52/site
+VERSIONS_TESTS := tests/addon/test_versions.py
+
+.venv-bpy%/.installed: requirements-bpy%.txt
+	$(PYTHON311) -m venv .venv-bpy$*
+	.venv-bpy$*/bin/python -m pip install --quiet -r requirements-bpy$*.txt
+	touch $@
+
+.venv-bpy52/.installed: requirements-bpy52.txt $(VENV)/.installed
+	$(PY) -m pip download --quiet --only-binary=:all: --python-version 3.13 --implementation cp \
+	  --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 \
+	  --dest $(WHEELS52) -r requirements-bpy52.txt
+	rm -rf $(SITE52)
+	$(PY) -m pip install --quiet --no-index --find-links $(WHEELS52) --only-binary=:all: --python-version 3.13 \
+	  --implementation cp --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 \
+	  --platform manylinux2014_x86_64 --ignore-requires-python --target $(SITE52) -r requirements-bpy52.txt
+	bash tools/blender_root.sh ensure
+	touch $@
+
+# The extension's wheels for every platform, fetched once on the host (the root has no index).
+.cache/wheels/.fetched: $(VENV)/.installed tools/build_extension.py
+	$(PY) tools/build_extension.py --out .cache/dist-versions
+	touch $@
+
+## setup: every environment of `make test`, built in parallel (a fresh machine's first run)
+setup:
+	$(MAKE) --no-print-directory -j4 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
+	  .venv-bpy42/.installed .venv-bpy45/.installed
+	$(MAKE) --no-print-directory -j2 --output-sync=target .venv-bpy52/.installed .cache/wheels/.fetched
+
+test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
+	OPENPORTALS_EXPECT_BPY=$(shell echo $* | sed 's/./&./') .venv-bpy$*/bin/python tools/run_versions.py -q \
+	  -p no:cacheprovider --basetemp=$(CURDIR)/.cache/pytest-bpy$* $(VERSIONS_TESTS)
+
+test-bpy52: .venv-bpy52/.installed .cache/wheels/.fetched
+	bash tools/blender_root.sh exec env PYTHONPATH=$(CURDIR)/$(SITE52) OPENPORTALS_EXPECT_BPY=5.2 python3 \
+	  tools/run_versions.py -q -p no:cacheprovider --basetemp=$(CURDIR)/.cache/pytest-bpy52 $(VERSIONS_TESTS)
+
+## test-versions: the add-on's subset tier on bpy 4.2 LTS, 4.5 LTS and 5.2 LTS, in parallel
+## (5.0.1 runs it, with the full add-on tier, in `make test`)
+test-versions:
+	$(MAKE) --no-print-directory -j3 --output-sync=target test-bpy42 test-bpy45 test-bpy52
+
 ## demo: the main job on a bundled sample, results and a picture in out/demo
 demo: $(VENV)/.installed
 	$(PY) -m tools.demo --out out/demo
 
-## test: every test, on NumPy 1.26 (with bpy) and the core's tests again on NumPy 2
-test: $(VENV)/.installed $(VENV2)/.installed
+## test: every test, on NumPy 1.26 (with bpy 5.0.1), the core's tests again on NumPy 2, then the
+## version matrix (bpy 4.2, 4.5, 5.2)
+test: setup
 	$(PY) -m pytest -q tests
 	$(PY2) -m pytest -q tests/core
+	$(MAKE) --no-print-directory test-versions
 
 ## bench: every benchmark (installs their own peers): core vs C++/scipy/PoreSpy, voxelizer vs
 ## trimesh, the paper's claims, the resolution sweep (CSV and charts into docs/)
@@ -40,4 +90,4 @@ extension: $(VENV)/.installed
 	$(PY) tools/build_extension.py --out dist
 
 clean:
-	rm -rf $(VENV) $(VENV2) out dist .pytest_cache
+	rm -rf $(VENV) $(VENV2) .venv-bpy42 .venv-bpy45 .venv-bpy52 out dist .pytest_cache
