@@ -28,6 +28,8 @@ TIMEOUT = float(os.environ.get("OPENPORTALS_GUI_TIMEOUT", "150"))
 HIDE = set(filter(None, os.environ.get("OPENPORTALS_GUI_HIDE", "Ceiling").split(",")))
 # OPENPORTALS_GUI_MODE=cancel (Blender started with --enable-event-simulate): run the extraction
 # at OPENPORTALS_GUI_RESOLUTION, press Esc while it runs, and require the scene to be as before.
+# OPENPORTALS_GUI_MODE=undo (with --enable-event-simulate): extract, Ctrl+Z, Ctrl+Shift+Z;
+# =reload: extract, save, reopen, check, ray bundle, rerun (see the scripts at the end).
 MODE = os.environ.get("OPENPORTALS_GUI_MODE", "smoke")
 RESOLUTION = int(os.environ.get("OPENPORTALS_GUI_RESOLUTION", "384"))
 os.makedirs(OUT, exist_ok=True)
@@ -225,4 +227,145 @@ def step():
         return None
 
 
-bpy.app.timers.register(step, first_interval=1.0)
+# --- OPENPORTALS_GUI_MODE=undo and =reload: sequential scripts, one generator each, driven by a
+# timer (each `yield` hands control back to the event loop for that many seconds).
+
+def snapshot_all():
+    """Every datablock's name in every bpy.data collection (not the UI's), and the results."""
+    out = {}
+    for attr in dir(bpy.data):
+        coll = getattr(bpy.data, attr, None)
+        if isinstance(coll, bpy.types.bpy_prop_collection) and attr not in ("window_managers", "workspaces", "screens"):
+            try:
+                out[attr] = sorted(x.name for x in coll)
+            except (AttributeError, TypeError):
+                continue
+    p = bpy.context.scene.openportals
+    out["stats_json"], out["ray_stats_json"] = p.stats_json, p.ray_stats_json
+    return out
+
+
+def wait_for_window():
+    while view3d() is None:
+        yield 0.5
+    log(f"window up, {len(bpy.data.objects)} objects in {bpy.data.filepath!r}")
+    if MODULE not in bpy.context.preferences.addons:
+        addon_utils.enable(MODULE, default_set=True, handle_error=lambda exc: log(f"enable failed: {exc!r}"))
+    if MODULE not in bpy.context.preferences.addons:
+        raise RuntimeError(f"add-on {MODULE} did not enable")
+    view3d()[1].spaces.active.show_region_ui = True
+    redraw()
+    yield 1.0
+
+
+def extract_and_wait(resolution):
+    """Extract Portals as the panel's button runs it (INVOKE_DEFAULT, modal); wait for the end."""
+    window, area, region, _ = view3d()
+    bpy.context.scene.openportals.resolution = resolution
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        result = bpy.ops.openportals.extract("INVOKE_DEFAULT")
+    if "CANCELLED" in result:
+        raise RuntimeError(f"extract returned {sorted(result)}")
+    t0 = time.monotonic()
+    while operator_running():
+        redraw()
+        yield 0.3
+    log(f"extract at {resolution} done after {time.monotonic() - t0:.1f} s: {bpy.context.scene.openportals.stats_json[:80]}")
+
+
+def key(type_, **mods):
+    """A key press and release through Blender's event simulation, over the 3D viewport."""
+    window, area, _, _ = view3d()
+    window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=area.x + area.width // 2, y=area.y + area.height // 2)
+    window.event_simulate(type=type_, value="PRESS", **mods)
+    window.event_simulate(type=type_, value="RELEASE", **mods)
+
+
+def undo_script():
+    """Extract, Ctrl+Z: every datablock as before; Ctrl+Shift+Z: the objects are back."""
+    yield from wait_for_window()
+    report["before"] = snapshot_all()
+    yield from extract_and_wait(RESOLUTION)
+    report["extracted"] = snapshot_all()
+    if report["extracted"] == report["before"]:
+        raise RuntimeError("the extraction changed nothing")
+    key("Z", ctrl=True)
+    yield 1.5
+    report["undone"] = snapshot_all()
+    log(f"Ctrl+Z: {len(report['undone']['objects'])} objects (before {len(report['before']['objects'])})")
+    key("Z", ctrl=True, shift=True)
+    yield 1.5
+    report["redone"] = snapshot_all()
+    log(f"Ctrl+Shift+Z: {len(report['redone']['objects'])} objects (after extract {len(report['extracted']['objects'])})")
+    finish(report["undone"] == report["before"] and report["redone"] == report["extracted"],
+           None if report["undone"] == report["before"] else "undo did not restore every datablock")
+
+
+def reopened_checks():
+    """What a saved extraction must still have after the file is reopened."""
+    p = bpy.context.scene.openportals
+    st = p.stats
+    overlay = bpy.data.objects["OpenPortals Regions"]
+    nodes = overlay.data.materials[0].node_tree.nodes
+    portals = bpy.data.collections["OpenPortals Portals"].objects
+    return {"stats_regions": st.get("regions"), "stats_portals": st.get("portals"),
+            "overlay_faces": len(overlay.data.polygons),
+            "overlay_has_region": "region" in overlay.data.attributes,
+            "overlay_colour_node": any(n.type == "ATTRIBUTE" and n.attribute_name == "region_color" for n in nodes),
+            "portal_objects": len(portals),
+            "portal_props": all("regions" in o and o["area"] > 0 for o in portals)}
+
+
+def reload_script():
+    """Extract, save, reopen: overlay, portals, panel statistics and the ray bundle still work;
+    a rerun after reopening replaces the results cleanly."""
+    yield from wait_for_window()
+    yield from extract_and_wait(RESOLUTION)
+    report["extracted"] = snapshot_all()
+    report["checks_before"] = reopened_checks()
+    path = os.path.join(OUT, "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    log(f"saved {path}")
+    bpy.ops.wm.open_mainfile(filepath=path)
+    yield 2.0
+    log(f"reopened {bpy.data.filepath!r}")
+    report["reopened"] = snapshot_all()
+    report["checks_after"] = reopened_checks()
+    window, area, region, ui = view3d()
+    area.spaces.active.show_region_ui = True
+    ui.active_panel_category = TAB
+    redraw()
+    yield 1.5  # the panel draws the saved statistics
+    report["grab"] = grab(os.path.join(OUT, "reopened.png"))
+    bpy.context.scene.cursor.location = (2.0, 2.0, 1.5)  # inside the first room
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        report["ray_bundle"] = sorted(bpy.ops.openportals.ray_bundle())
+    report["ray_stats"] = bpy.context.scene.openportals.ray_stats
+    log(f"ray bundle {report['ray_bundle']}: {report['ray_stats'].get('rays')} rays")
+    yield from extract_and_wait(RESOLUTION)
+    report["rerun"] = snapshot_all()
+    report["checks_rerun"] = reopened_checks()
+    finish(True)
+
+
+def drive(script):
+    """A timer callback that runs ``script`` (a generator of delays) to its end."""
+    def tick():
+        try:
+            if time.monotonic() - t_start > TIMEOUT:
+                finish(False, f"timed out after {TIMEOUT:.0f} s")
+                return None
+            return next(script)
+        except StopIteration:
+            return None
+        except Exception:  # noqa: BLE001 - any failure ends the run with a report
+            finish(False, traceback.format_exc())
+            return None
+    return tick
+
+
+if MODE in ("undo", "reload"):
+    bpy.app.timers.register(drive({"undo": undo_script, "reload": reload_script}[MODE]()), first_interval=1.0,
+                            persistent=True)
+else:
+    bpy.app.timers.register(step, first_interval=1.0)
