@@ -38,7 +38,6 @@ VERSIONS_TESTS := tests/addon/test_versions.py
 	$(PY) -m pip install --quiet --no-index --find-links $(WHEELS52) --only-binary=:all: --python-version 3.13 \
 	  --implementation cp --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 \
 	  --platform manylinux2014_x86_64 --ignore-requires-python --target $(SITE52) -r requirements-bpy52.txt
-	bash tools/blender_root.sh ensure
 	touch $@
 
 # The extension's wheels for every platform, fetched once on the host (the root has no index).
@@ -56,9 +55,12 @@ test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
 	OPENPORTALS_EXPECT_BPY=$(shell echo $* | sed 's/./&./') .venv-bpy$*/bin/python tools/run_versions.py -q \
 	  -p no:cacheprovider --basetemp=$(CURDIR)/.cache/pytest-bpy$* $(VERSIONS_TESTS)
 
+# Needs root, like the binary tier: skipped outside CI when not root or OPENPORTALS_SKIP_BINARY=1.
 test-bpy52: .venv-bpy52/.installed .cache/wheels/.fetched
-	bash tools/blender_root.sh exec env PYTHONPATH=$(CURDIR)/$(SITE52) OPENPORTALS_EXPECT_BPY=5.2 python3 \
-	  tools/run_versions.py -q -p no:cacheprovider --basetemp=$(CURDIR)/.cache/pytest-bpy52 $(VERSIONS_TESTS)
+	@if [ -z "$$CI" ] && { [ "$$(id -u)" != 0 ] || [ "$$OPENPORTALS_SKIP_BINARY" = 1 ]; }; then \
+	  echo "test-bpy52: SKIPPED (the Debian trixie root needs root; CI runs it)"; else \
+	  bash tools/blender_root.sh exec env PYTHONPATH=$(CURDIR)/$(SITE52) OPENPORTALS_EXPECT_BPY=5.2 python3 \
+	  tools/run_versions.py -q -p no:cacheprovider --basetemp=$(CURDIR)/.cache/pytest-bpy52 $(VERSIONS_TESTS); fi
 
 ## test-versions: the add-on's subset tier on bpy 4.2 LTS, 4.5 LTS and 5.2 LTS, in parallel
 ## (5.0.1 runs it, with the full add-on tier, in `make test`)
