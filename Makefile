@@ -5,7 +5,7 @@ VENV2  := .venv-np2
 PY     := $(VENV)/bin/python
 PY2    := $(VENV2)/bin/python
 
-.PHONY: demo test test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup bench extension clean
+.PHONY: demo test test-main test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup root bench extension clean
 
 $(VENV)/.installed: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -45,10 +45,17 @@ VERSIONS_TESTS := tests/addon/test_versions.py
 	$(PY) tools/build_extension.py --out .cache/dist-versions
 	touch $@
 
-## setup: every environment of `make test`, built in parallel (a fresh machine's first run)
+# The binary tier's Debian trixie root (Blender 4.3, Python 3.13), built once per machine; needs
+# root: skipped outside CI when not root or OPENPORTALS_SKIP_BINARY=1, as the tier is.
+SKIP_ROOT = [ -z "$$CI" ] && { [ "$$(id -u)" != 0 ] || [ "$$OPENPORTALS_SKIP_BINARY" = 1 ]; }
+root:
+	@if $(SKIP_ROOT); then echo "root: SKIPPED (needs root; CI builds it)"; else bash tools/blender_root.sh ensure; fi
+
+## setup: every environment of `make test`, built in parallel (a fresh machine's first run):
+## the venvs and the Debian root download at the same time
 setup:
-	$(MAKE) --no-print-directory -j4 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
-	  .venv-bpy42/.installed .venv-bpy45/.installed
+	$(MAKE) --no-print-directory -j5 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
+	  .venv-bpy42/.installed .venv-bpy45/.installed root
 	$(MAKE) --no-print-directory -j2 --output-sync=target .venv-bpy52/.installed .cache/wheels/.fetched
 
 test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
@@ -57,7 +64,7 @@ test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
 
 # Needs root, like the binary tier: skipped outside CI when not root or OPENPORTALS_SKIP_BINARY=1.
 test-bpy52: .venv-bpy52/.installed .cache/wheels/.fetched
-	@if [ -z "$$CI" ] && { [ "$$(id -u)" != 0 ] || [ "$$OPENPORTALS_SKIP_BINARY" = 1 ]; }; then \
+	@if $(SKIP_ROOT); then \
 	  echo "test-bpy52: SKIPPED (the Debian trixie root needs root; CI runs it)"; else \
 	  bash tools/blender_root.sh exec env PYTHONPATH=$(CURDIR)/$(SITE52) OPENPORTALS_EXPECT_BPY=5.2 python3 \
 	  tools/run_versions.py -q -p no:cacheprovider --basetemp=$(CURDIR)/.cache/pytest-bpy52 $(VERSIONS_TESTS); fi
@@ -71,12 +78,18 @@ test-versions:
 demo: $(VENV)/.installed
 	$(PY) -m tools.demo --out out/demo
 
-## test: every test, on NumPy 1.26 (with bpy 5.0.1), the core's tests again on NumPy 2, then the
-## version matrix (bpy 4.2, 4.5, 5.2)
+## test: every test, on NumPy 1.26 (with bpy 5.0.1), the core's tests again on NumPy 2, and the
+## version matrix (bpy 4.2, 4.5, 5.2): five processes at once, each one's output when it ends
 test: setup
-	$(PY) -m pytest -q tests
-	$(PY2) -m pytest -q tests/core
-	$(MAKE) --no-print-directory test-versions
+	$(MAKE) --no-print-directory -j5 --output-sync=target test-main test-np2 test-bpy42 test-bpy45 test-bpy52
+
+## test-main: tests/ (core, add-on on bpy 5.0.1, tools, the Blender 4.3 binary tier)
+test-main: $(VENV)/.installed .cache/wheels/.fetched
+	$(PY) -m pytest -q -p no:cacheprovider tests
+
+## test-np2: the core's tests on NumPy 2
+test-np2: $(VENV2)/.installed
+	$(PY2) -m pytest -q -p no:cacheprovider tests/core
 
 ## bench: every benchmark (installs their own peers): core vs C++/scipy/PoreSpy, voxelizer vs
 ## trimesh, the paper's claims, the resolution sweep (CSV and charts into docs/)

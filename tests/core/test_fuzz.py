@@ -118,7 +118,7 @@ def test_results_are_deterministic(outcomes):
                                                     ("raise", None, "other")])
 def test_the_harness_sees_crashes_hangs_and_stray_exceptions(sabotage, death, outcome):
     env = dict(os.environ, OPENPORTALS_FUZZ_SABOTAGE=f"{sabotage}:3")
-    rows, at, died = _run_chunk(0, 6, silence=5.0, env=env)
+    rows, at, died = _run_chunk(0, 6, silence=15.0, env=env)  # a case takes milliseconds, even under load
     assert died == death
     if death:
         assert at == 3 and len(rows) == 3
