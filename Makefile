@@ -30,19 +30,20 @@ VERSIONS_TESTS := tests/addon/test_versions.py
 	.venv-bpy$*/bin/python -m pip install --quiet -r requirements-bpy$*.txt
 	touch $@
 
-.venv-bpy52/.installed: requirements-bpy52.txt $(VENV)/.installed
-	$(PY) -m pip download --quiet --only-binary=:all: --python-version 3.13 --implementation cp \
+.venv-bpy52/.installed: requirements-bpy52.txt $(VENV2)/.installed
+	$(PY2) -m pip download --quiet --only-binary=:all: --python-version 3.13 --implementation cp \
 	  --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 \
 	  --dest $(WHEELS52) -r requirements-bpy52.txt
 	rm -rf $(SITE52)
-	$(PY) -m pip install --quiet --no-index --find-links $(WHEELS52) --only-binary=:all: --python-version 3.13 \
+	$(PY2) -m pip install --quiet --no-index --find-links $(WHEELS52) --only-binary=:all: --python-version 3.13 \
 	  --implementation cp --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 \
 	  --platform manylinux2014_x86_64 --ignore-requires-python --target $(SITE52) -r requirements-bpy52.txt
 	touch $@
 
 # The extension's wheels for every platform, fetched once on the host (the root has no index).
-.cache/wheels/.fetched: $(VENV)/.installed tools/build_extension.py
-	$(PY) tools/build_extension.py --out .cache/dist-versions
+# The NumPy 2 venv (the first one ready) runs pip here and above, so this overlaps the others.
+.cache/wheels/.fetched: $(VENV2)/.installed tools/build_extension.py
+	$(PY2) tools/build_extension.py --out .cache/dist-versions
 	touch $@
 
 # The binary tier's Debian trixie root (Blender 4.3, Python 3.13), built once per machine; needs
@@ -54,9 +55,8 @@ root:
 ## setup: every environment of `make test`, built in parallel (a fresh machine's first run):
 ## the venvs and the Debian root download at the same time
 setup:
-	$(MAKE) --no-print-directory -j5 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
-	  .venv-bpy42/.installed .venv-bpy45/.installed root
-	$(MAKE) --no-print-directory -j2 --output-sync=target .venv-bpy52/.installed .cache/wheels/.fetched
+	$(MAKE) --no-print-directory -j6 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
+	  .venv-bpy42/.installed .venv-bpy45/.installed root .venv-bpy52/.installed .cache/wheels/.fetched
 
 test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
 	OPENPORTALS_EXPECT_BPY=$(shell echo $* | sed 's/./&./') .venv-bpy$*/bin/python tools/run_versions.py -q \
