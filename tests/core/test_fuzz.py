@@ -37,23 +37,38 @@ INTERNAL = ("could not be broadcast", "out of bounds for axis", "cannot reshape"
             "invalid literal", "index is out of bounds", "must be real number", "ufunc")
 
 
+def _lines(proc, silence):
+    """The worker's output lines as they come (read unbuffered, so waiting on the pipe never
+    misses a line already read); a final None if it fell silent for ``silence`` seconds after
+    its first line (or ``SILENCE_S`` before it: the start-up, imports on a loaded machine)."""
+    fd, buf, seen = proc.stdout.fileno(), b"", False
+    while True:
+        while b"\n" in buf:
+            line, buf = buf.split(b"\n", 1)
+            seen = True
+            yield line
+        ready, _, _ = select.select([fd], [], [], silence if seen else SILENCE_S)
+        if not ready:
+            yield None
+            return
+        chunk = os.read(fd, 1 << 16)
+        if not chunk:
+            return
+        buf += chunk
+
+
 def _run_chunk(start, stop, silence=SILENCE_S, env=None):
     """Outcomes of cases start..stop-1 from one worker process, the case it was on when it died
     (None if it finished) and how it died (None, "hang" or "exit N")."""
     proc = subprocess.Popen([sys.executable, WORKER, str(SEED), str(start), str(stop), str(CAP_S)],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=HERE,
-                            env=env)
-    rows, started, seen = [], None, False
-    while True:  # the process's start-up (imports, on a loaded machine) gets the long wait
-        ready, _, _ = select.select([proc.stdout], [], [], silence if seen else SILENCE_S)
-        if not ready:  # silent for too long: a hang that SIGALRM could not interrupt
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=HERE, env=env, bufsize=0)
+    rows, started = [], None
+    for line in _lines(proc, silence):
+        if line is None:  # silent for too long: a hang that SIGALRM could not interrupt
             proc.kill()
             proc.wait()
             return rows, started, "hang"
-        line = proc.stdout.readline()
-        if not line:
-            break
-        doc, seen = json.loads(line), True
+        doc = json.loads(line)
         if "start" in doc:
             started = doc["start"]
         else:
@@ -118,7 +133,7 @@ def test_results_are_deterministic(outcomes):
                                                     ("raise", None, "other")])
 def test_the_harness_sees_crashes_hangs_and_stray_exceptions(sabotage, death, outcome):
     env = dict(os.environ, OPENPORTALS_FUZZ_SABOTAGE=f"{sabotage}:3")
-    rows, at, died = _run_chunk(0, 6, silence=15.0, env=env)  # a case takes milliseconds, even under load
+    rows, at, died = _run_chunk(0, 6, silence=8.0, env=env)  # a case takes milliseconds
     assert died == death
     if death:
         assert at == 3 and len(rows) == 3
