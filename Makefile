@@ -78,10 +78,13 @@ test-versions:
 demo: $(VENV)/.installed
 	$(PY) -m tools.demo --out out/demo
 
-## test: every test, on NumPy 1.26 (with bpy 5.0.1), the core's tests again on NumPy 2, and the
-## version matrix (bpy 4.2, 4.5, 5.2): five processes at once, each one's output when it ends
+## test: every test, on NumPy 1.26 (with bpy 5.0.1), the core's tests again on NumPy 2, then the
+## version matrix (bpy 4.2, 4.5, 5.2; three processes at once). On 2 cores running tests/ and the
+## NumPy 2 run side by side saved nothing (docs/versions.md), so they run one after the other.
 test: setup
-	$(MAKE) --no-print-directory -j5 --output-sync=target test-main test-np2 test-bpy42 test-bpy45 test-bpy52
+	$(MAKE) --no-print-directory test-main
+	$(MAKE) --no-print-directory test-np2
+	$(MAKE) --no-print-directory test-versions
 
 ## test-main: tests/ (core, add-on on bpy 5.0.1, tools, the Blender 4.3 binary tier)
 test-main: $(VENV)/.installed .cache/wheels/.fetched
