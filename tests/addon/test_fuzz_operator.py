@@ -15,8 +15,6 @@ import os
 import time
 
 import numpy as np
-import pytest
-
 from bpy_scenes import BOX_FACES, add_box, add_mesh, box_vertices, snapshot_all
 
 SEED = int(os.environ.get("OPENPORTALS_FUZZ_SEED", "20261216"))

@@ -13,7 +13,6 @@ import struct
 
 import numpy as np
 import pytest
-
 from bpy_scenes import add_mesh, snapshot_all, two_rooms
 
 TESTED = ("4.2", "4.5", "5.0", "5.2")

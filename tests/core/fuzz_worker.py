@@ -23,8 +23,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 
-import core  # noqa: E402
 from fuzz_cases import case  # noqa: E402
+
+import core  # noqa: E402
 
 
 class CaseTimeout(BaseException):

@@ -20,9 +20,9 @@ import time
 
 import numpy as np
 import pytest
+from fuzz_cases import MESH_KINDS
 
 import core
-from fuzz_cases import MESH_KINDS
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WORKER = os.path.join(HERE, "fuzz_worker.py")
