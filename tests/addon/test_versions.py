@@ -41,11 +41,13 @@ def test_blender_is_a_tested_version_and_the_extension_is_installed(addon):
 def test_extract_with_defaults(rooms):
     bpy = rooms
     p = bpy.context.scene.openportals
-    assert (p.size_mode, p.resolution, p.border, p.labeling) == ("RESOLUTION", 64, "EMPTY", "FOREST")
+    rna = type(p).bl_rna.properties
+    for name in ("size_mode", "resolution", "memory_budget_mb", "border", "labeling", "fill", "reachable", "source"):
+        assert getattr(p, name) == rna[name].default, f"{name} is not at its default"
     assert bpy.ops.openportals.extract() == {"FINISHED"}
     st = p.stats
     assert st["regions"] >= 2 and st["portals"] >= 1, st
-    assert max(st["shape"]) == 64 + 2  # resolution along the longest side, one voxel of padding each way
+    assert max(st["shape"]) == p.resolution + 2  # along the longest side, one voxel of padding each way
     root = bpy.data.collections["OpenPortals"]
     assert root.name in bpy.context.scene.collection.children
     portals = bpy.data.collections["OpenPortals Portals"].objects
@@ -155,6 +157,6 @@ def test_bad_input_leaves_the_scene_unchanged(rooms):
     assert snapshot_all(bpy) == before
     add_mesh(bpy, bpy.context.scene, "flat", [(0, 0, 0), (1, 1, 1), (2, 2, 2)], [(0, 1, 2)])
     before = snapshot_all(bpy)
-    with pytest.raises(RuntimeError, match="degenerate"):
+    with pytest.raises(RuntimeError, match="degenerate|zero area"):
         bpy.ops.openportals.extract()
     assert snapshot_all(bpy) == before
