@@ -42,7 +42,7 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                ("OPENING", "Narrowest Opening",
                 "The resolution that keeps an opening this wide open (three voxels across it), "
                 "within the memory budget")])
-    resolution: IntProperty(name="Resolution", default=core.Settings.resolution, min=2, soft_max=512, max=4096,
+    resolution: IntProperty(name="Resolution", default=core.Settings.resolution, min=1, soft_max=512, max=32767,
                             description="Voxels along the longest side of the bounds")
     narrowest_opening: FloatProperty(name="Narrowest Opening", default=0.3, min=1e-4, subtype="DISTANCE",
                                      unit="LENGTH",
