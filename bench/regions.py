@@ -41,7 +41,8 @@ import core  # noqa: E402
 from core.io import picture  # noqa: E402
 from core.scenes import samples  # noqa: E402
 from core.scenes.house import house  # noqa: E402
-from core.scenes.house import narrowest as house_narrowest
+from core.scenes.house import narrowest as house_narrowest  # noqa: E402
+from core.scenes.synthetic import moved_grid
 
 DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs")
 LABELINGS = ("forest", "merged", "watershed")
@@ -78,21 +79,7 @@ def prepare(scene, n, shift=(0, 0, 0), angle=0.0):
     """Voxelize the scene moved by ``shift`` voxels and turned ``angle`` degrees about z on a
     grid fixed to the unmoved bounds; keep what the named points reach. Returns
     (grid, solid, back) where ``back`` maps world points of the moved scene to the unmoved one."""
-    lo, hi = scene.bounds
-    vs = float((hi - lo).max() / n)
-    c0 = (lo + hi) / 2
-    a = math.radians(angle)
-    rot = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
-    d = np.asarray(shift, float) * vs
-
-    def fwd(p):
-        return (np.asarray(p) - c0) @ rot.T + c0 + d
-
-    def back(p):
-        return (np.asarray(p) - c0 - d) @ rot + c0
-
-    grid = core.voxelize(fwd(scene.vertices), scene.triangles, voxel_size=vs,
-                         bounds=[lo - 2 * vs, hi + 2 * vs], fill=True)
+    grid, fwd, back = moved_grid(scene, n, shift, angle)
     seeds = np.array([grid.to_voxel(fwd(p)) for p in scene.points.values()], int)
     seeds = seeds[~grid.solid[tuple(seeds.T)]]
     return grid, core.keep_reachable(grid.solid, seeds), back

@@ -7,6 +7,8 @@ Everything is deterministic for a given ``seed``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -104,3 +106,31 @@ def two_rooms(n: int, *, seed: int = 0, height: int | None = None) -> np.ndarray
         px, py = j(fx), j(fy)
         _box(g, (px, py, 0), (px + pw, py + pw, h))
     return g
+
+
+def moved_grid(scene, n, shift=(0, 0, 0), angle=0.0, fill=True):
+    """Voxelize a sample scene moved by ``shift`` voxels and turned ``angle`` degrees about z,
+    on a grid fixed to the unmoved scene's bounds (two voxels of margin), so the move is a
+    sub-voxel one: the stability tests and the regions benchmark.
+
+    Returns ``(grid, fwd, back)``: the :class:`core.VoxelGrid` and the maps of world points
+    from the unmoved scene to the moved one and back.
+    """
+    from ..voxels.voxelize import voxelize
+
+    lo, hi = scene.bounds
+    vs = float((hi - lo).max() / n)
+    c0 = (lo + hi) / 2
+    a = math.radians(angle)
+    rot = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    d = np.asarray(shift, float) * vs
+
+    def fwd(p):
+        return (np.asarray(p) - c0) @ rot.T + c0 + d
+
+    def back(p):
+        return (np.asarray(p) - c0 - d) @ rot + c0
+
+    grid = voxelize(fwd(scene.vertices), scene.triangles, voxel_size=vs, bounds=[lo - 2 * vs, hi + 2 * vs],
+                    fill=fill)
+    return grid, fwd, back

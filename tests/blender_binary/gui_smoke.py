@@ -171,6 +171,9 @@ def step():
                 bpy.context.scene.openportals.resolution = RESOLUTION
                 report["before"] = snapshot()
             report["objects_before"] = len(bpy.data.objects)
+            if MODE != "cancel":  # the viewport before: the grey scene, for the colour check
+                report["grab_before"] = grab(os.path.join(OUT, "before.png"))
+                report["shading"] = [area.spaces.active.shading.type, area.spaces.active.shading.color_type]
             module, name = OPERATOR.split(".")
             op = getattr(getattr(bpy.ops, module), name)
             with bpy.context.temp_override(window=window, area=area, region=region):

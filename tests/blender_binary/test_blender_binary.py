@@ -128,8 +128,13 @@ def _png_stats(blender_root, png: Path, user) -> dict:
             "px = np.empty(w * h * 4, np.float32); im.pixels.foreach_get(px); "
             "rgb = (px.reshape(-1, 4)[:, :3] * 255 + 0.5).astype(np.int32); "
             "key = rgb[:, 0] << 16 | rgb[:, 1] << 8 | rgb[:, 2]; "
+            "mx = rgb.max(1); mn = rgb.min(1); sat = (mx - mn) / np.maximum(mx, 1); "
+            "r, g, b = rgb.T; d = np.maximum(mx - mn, 1); "
+            "hue = np.where(mx == r, (g - b) / d % 6, np.where(mx == g, (b - r) / d + 2, (r - g) / d + 4)) * 60; "
+            "vivid = (sat > 0.35) & (mx > 60); "
+            "bins = np.bincount((hue[vivid] // 30).astype(int) % 12, minlength=12); "
             "print('PNGSTATS' + json.dumps(dict(w=w, h=h, colours=int(np.unique(key).size), "
-            "std=float(rgb.std()), mean=float(rgb.mean()))))")
+            "std=float(rgb.std()), mean=float(rgb.mean()), vivid=int(vivid.sum()), hues=bins.tolist())))")
     proc = blender_root.blender("-b", "--factory-startup", "--python-exit-code", "1", "--python-expr", expr,
                                 user_resources=user)
     line = next(l for l in proc.stdout.splitlines() if l.startswith("PNGSTATS"))
@@ -154,6 +159,13 @@ def test_gui_under_xvfb(blender_root, installed_user, two_rooms_blend, tmp_path)
     stats = _png_stats(blender_root, png, installed_user)
     assert (stats["w"], stats["h"]) == (1280, 800) or report["grab"] != "xwd -root", stats
     assert stats["colours"] >= 64 and stats["std"] > 10, f"screenshot looks blank: {stats}"
+    # Blender's default Solid viewport (Material colour) shows the regions: after the extraction
+    # the walls carry vivid pixels of several hues that the grey scene before did not have
+    assert report["shading"] == ["SOLID", "MATERIAL"], report["shading"]
+    before = _png_stats(blender_root, out / "before.png", installed_user)
+    new = [a - b for a, b in zip(stats["hues"], before["hues"])]
+    assert stats["vivid"] > before["vivid"] + 5000, (before, stats)
+    assert sum(n > 500 for n in new) >= 2, f"the overlay shows fewer than two hues in Solid mode: {new}"
     # The README's picture: refreshed on request, so a test run leaves the work tree clean.
     keep = REPO / "out" / "screenshot_gui.png"
     keep.parent.mkdir(exist_ok=True)

@@ -10,6 +10,7 @@ import pytest
 import core
 from core.rays import routes
 from core.scenes import samples
+from core.scenes.synthetic import moved_grid
 
 GAP = 1.0 * math.sin(math.radians(20))      # the ajar door's gap, metres
 
@@ -17,21 +18,7 @@ GAP = 1.0 * math.sin(math.radians(20))      # the ajar door's gap, metres
 def analyse(scene, n, shift=(0, 0, 0), angle=0.0):
     """Voxelize ``scene`` moved by ``shift`` (voxels) and turned by ``angle`` degrees about z,
     on a grid fixed to the unmoved scene's bounds, so the move is a sub-voxel one."""
-    lo, hi = scene.bounds
-    vs = float((hi - lo).max() / n)
-    c0 = (lo + hi) / 2
-    a = math.radians(angle)
-    rot = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
-    d = np.asarray(shift, float) * vs
-
-    def fwd(p):
-        return (np.asarray(p) - c0) @ rot.T + c0 + d
-
-    def back(p):
-        return (np.asarray(p) - c0 - d) @ rot + c0
-
-    grid = core.voxelize(fwd(scene.vertices), scene.triangles, voxel_size=vs,
-                         bounds=[lo - 2 * vs, hi + 2 * vs], fill=True)
+    grid, fwd, back = moved_grid(scene, n, shift, angle)
     return grid, core.analyze(grid), fwd, back
 
 
