@@ -55,7 +55,7 @@ def main(argv=None) -> None:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args(argv)
-    from core.synthetic import two_rooms
+    from core.scenes.synthetic import two_rooms
     solid = two_rooms(a.size, seed=0, height=a.size)
     work = bench_core.BUILD / f"threads_n{a.size}"
     work.mkdir(parents=True, exist_ok=True)

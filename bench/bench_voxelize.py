@@ -61,7 +61,7 @@ def sealed(solid, probe_index):
 
 def run_ours(v, t, res, probe):
     t0 = time.perf_counter()
-    grid = voxelize(v, t, resolution=res, max_voxels=10**9)
+    grid = voxelize(v, t, resolution=res, max_bytes=10**9 * 29)
     sec = time.perf_counter() - t0
     seal = "-" if probe is None else sealed(grid.solid, grid.to_voxel(probe))
     return grid, sec, seal

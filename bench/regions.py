@@ -210,7 +210,7 @@ def run_real(res_list, merge, pictures=True):
 
 def without_cavities(solid, share=0.01):
     """``solid`` with every 6-connected empty space under ``share`` of the empty volume filled."""
-    from core.labeling import components6
+    from core.analysis.labeling import components6
     comp = components6(~solid)
     size = np.bincount(comp.reshape(-1))
     small = size < share * size[1:].sum()

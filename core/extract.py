@@ -133,6 +133,9 @@ def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
         "scene_voxels": int(grid.solid.sum()),
         "regions": len(res.regions),
         "paper_regions": res.stats["paper_regions"],
+        # regions with no portal: air sealed inside a hollow object (Fill Solids fills them) or a
+        # closed room of its own
+        "sealed_regions": sum(1 for r in res.regions if not r.neighbours) if len(res.regions) > 1 else 0,
         "merge": res.merge,
         "portals": len(res.portals),
         "portal_faces": int(sum(p.face_count for p in res.portals)),

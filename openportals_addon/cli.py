@@ -202,7 +202,8 @@ def demo(out_dir, blend=None, engine="CYCLES", samples=16, size=(800, 500), **ov
     """The main job: on ``blend`` (or the built-in Ajar Door sample) extract portals, write the
     exports and a picture of the overlays into ``out_dir``; returns {name: path}. Without a size
     option the resolution keeps the scene's narrowest passage open, when the scene says how
-    wide it is (the sample scenes do)."""
+    wide it is, and closed solids are filled when the scene says its parts are (the sample
+    scenes say both)."""
     if blend:
         open_blend(blend)
     else:
@@ -212,6 +213,7 @@ def demo(out_dir, blend=None, engine="CYCLES", samples=16, size=(800, 500), **ov
     sized = {"resolution", "voxel_size", "narrowest_opening"} & set(overrides)
     if not sized and "openportals_narrowest_opening" in scene:
         overrides["narrowest_opening"] = float(scene["openportals_narrowest_opening"])
+    overrides.setdefault("fill", bool(scene.get("openportals_fill", False)))
     t = time.perf_counter()
     ex, paths = extract(out_dir, scene, **overrides)
     paths["render"] = render.render_overlays(scene, ex, os.path.join(out_dir, "overlays.png"),

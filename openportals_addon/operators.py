@@ -61,7 +61,8 @@ def extract_scene(context, scene=None, progress=None, **overrides):
 
 def summary(stats):
     s = stats["shape"]
-    text = (f"OpenPortals: {stats['regions']} regions, {stats['portals']} portals on a "
+    sealed = f" ({stats['sealed_regions']} sealed)" if stats.get("sealed_regions") else ""
+    text = (f"OpenPortals: {stats['regions']} regions{sealed}, {stats['portals']} portals on a "
             f"{s[0]}x{s[1]}x{s[2]} grid in {stats['seconds']['total']:.2f} s")
     return text + (f"; {stats['skipped']}" if stats.get("skipped") else "")
 

@@ -56,6 +56,8 @@ class OPENPORTALS_PT_stats(_Base, bpy.types.Panel):
         sh = s["shape"]
         col.label(text=f"Grid {sh[0]} x {sh[1]} x {sh[2]}, voxel {s['voxel_size']:.4g}")
         col.label(text=f"{s['regions']} regions, {s['portals']} portals ({s['portal_polygons']} polygons)")
+        if s.get("sealed_regions"):
+            col.label(text=f"{s['sealed_regions']} of them sealed (no portal: Fill Solids fills hollow objects)")
         if s.get("merge"):
             col.label(text=f"merged from {s.get('paper_regions', '?')} regions of the paper (Merge {s['merge']:.2f})")
         col.label(text=f"Memory: peak ~{s['memory_mb']:.0f} MB, kept {s.get('result_mb', 0):.0f} MB")

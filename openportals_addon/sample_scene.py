@@ -71,8 +71,10 @@ def build(scene, sample, collection=None, *, lamp=None, world=None):
     ``lamp`` (default: unless the sample is lit by the sky) adds its point light; ``world``
     (default: ``"uniform"`` for a sample lit by the sky, else the scene's world is left alone)
     sets the world (:func:`set_world`). The scene keeps the sample's name and parameters
-    (custom properties) so a reader can rebuild it, and the narrowest passage's width, which
-    the command line's demo uses to choose a resolution that keeps it open.
+    (custom properties) so a reader can rebuild it, the narrowest passage's width, which the
+    command line's demo uses to choose a resolution that keeps it open, and that its parts are
+    closed solids (``openportals_fill``: the demo fills them, so the air sealed inside a wall is
+    no region).
     """
     lamp = not sample.world if lamp is None else lamp
     world = ("uniform" if sample.world else None) if world is None else world
@@ -96,6 +98,7 @@ def build(scene, sample, collection=None, *, lamp=None, world=None):
         set_world(scene, world)
     scene["openportals_sample"] = sample.name
     scene["openportals_params"] = repr(sample.params)
+    scene["openportals_fill"] = True  # every part is a closed solid: the air inside a wall is not a room
     if sample.narrowest_passage:
         scene["openportals_narrowest_opening"] = float(sample.narrowest_passage)
     return obs

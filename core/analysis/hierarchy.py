@@ -7,6 +7,10 @@ neighbours across portals that are not constrictions.
 
 The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
 
+0. *The outside*: with ``border="empty"`` the regions that hold a voxel of the grid's border
+   are the world around the scene (the padding air, the sky), all joined through the empty
+   world beyond the grid; they become one region, the outside, first (6-connected through that
+   world, not always inside the grid). Level 0.
 1. *Passage radius* of a portal: the largest opening found on both sides of one of its faces,
    ``max over faces (x, y) of min(Ω(x), Ω(y))``, the radius of the biggest ball that gets
    through it (:func:`passage_radius`).
@@ -173,6 +177,16 @@ class _Tree:
         return max(0.0, 1.0 - rad / top)
 
 
+def _merge_outside(tree, outside):
+    """Step 0 of the rule: the regions of the world around the scene become one. They are
+    joined through the empty world beyond the grid even where no portal joins them inside it
+    (a pocket of padding air between a wall's outer face and the grid's border)."""
+    out = sorted({int(a) for a in outside if 0 < int(a) <= tree.n})
+    node = out[0] if out else None
+    for a in out[1:]:
+        node = tree.join(node, a, 0.0)
+
+
 def _merge_slivers(tree, limit_of):
     """Step 2 of the rule: slivers join the neighbour sharing the most faces, smallest first."""
     heap = [(tree.vol[i], i) for i in tree.alive]
@@ -223,7 +237,7 @@ def _merge_by_passage(tree):
 
 
 def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.ndarray,
-                     portals, regions) -> RegionHierarchy:
+                     portals, regions, outside=()) -> RegionHierarchy:
     """Build the merge tree over the regions of a labeling (see the module notes for the rule).
 
     Parameters
@@ -234,6 +248,8 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
         that label without a forest (the root openings are read from ``regions``).
     portals : tuple of :class:`core.Portal` of ``labels`` (``core.extract_portals``).
     regions : tuple of :class:`core.Region` of ``labels`` (``core.region_graph``).
+    outside : labels of the regions that are the world around the scene (step 0), e.g. those
+        holding a voxel of the grid's border when nothing outside it is scene.
 
     Returns
     -------
@@ -261,6 +277,9 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     comp = _components(n, portals)
     space = np.bincount(comp, weights=[0] + [g.voxel_count for g in regions], minlength=n + 1)
     limit_of = {i: SLIVER_SHARE * space[comp[i]] for i in range(1, n + 1)}
+    _merge_outside(tree, outside)
+    for c, (a, _, _) in enumerate(tree.steps, start=n + 1):  # the outside's nodes: their space's
+        limit_of[c] = limit_of[int(a)]
     _merge_slivers(tree, limit_of)
     _merge_shallow(tree)
     _merge_by_passage(tree)

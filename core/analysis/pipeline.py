@@ -100,6 +100,12 @@ def _leaves(labeling, fl, of, rr, solid):
     return lab, lab
 
 
+def _border_labels(labels):
+    """Labels of the regions holding a voxel of the grid's border: the world around the scene."""
+    faces = [np.take(labels, i, axis=a).ravel() for a in range(3) for i in (0, -1)]
+    return np.setdiff1d(np.unique(np.concatenate(faces)), [0])
+
+
 def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1,
                     merge: float = DEFAULT_MERGE) -> AnalysisResult:
     """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``)."""
@@ -131,7 +137,8 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
     times["portals"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    tree = region_hierarchy(leaves, of.opening, roots, portals, regions)
+    tree = region_hierarchy(leaves, of.opening, roots, portals, regions,
+                            outside=_border_labels(leaves) if border == "empty" else ())
     times["hierarchy"] = time.perf_counter() - t
     stats = {"shape": tuple(int(n) for n in solid.shape), "seconds": times, "regions": len(regions),
              "portals": len(portals), "paper_regions": len(regions), "reassigned_voxels": moved,

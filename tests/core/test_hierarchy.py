@@ -130,7 +130,21 @@ def test_merge_zero_is_the_paper_and_levels_nest():
             prev = m
 
 
+def _with_the_world(solid, lab):
+    """The grid inside one more layer of empty voxels (border="empty": nothing outside the grid
+    is scene), that layer carrying the label of the outside (the regions on the grid's border,
+    which the hierarchy makes one region)."""
+    border = np.setdiff1d(np.unique(np.concatenate([np.take(lab, i, a).ravel() for a in range(3)
+                                                    for i in (0, -1)])), [0])
+    assert len(border) <= 1  # one outside at any positive merge
+    if not len(border):
+        return solid, lab
+    return np.pad(solid, 1, constant_values=False), np.pad(lab, 1, constant_values=int(border[0]))
+
+
 def test_merged_regions_are_6_connected_and_merge_one_joins_each_space():
+    """Each merged region is 6-connected (the outside through the empty world beyond the grid),
+    and merge=1 leaves one region per connected space."""
     for kind, solid in grids.cases(300, seed=122):
         if not solid.any():
             continue
@@ -138,9 +152,10 @@ def test_merged_regions_are_6_connected_and_merge_one_joins_each_space():
             res = core.analyze(solid, merge=t)
             lab = res.labels
             assert (lab[~solid] > 0).all() and (lab[solid] == 0).all()
+            world_solid, world_lab = _with_the_world(solid, lab)
             for r in range(1, int(lab.max()) + 1):
-                assert oracles.is_6_connected(lab == r), (kind, t, r)
-        spaces = oracles.components(~solid, np.zeros(solid.shape, np.int8))
+                assert oracles.is_6_connected(world_lab == r), (kind, t, r)
+        spaces = oracles.components(~world_solid, np.zeros(world_solid.shape, np.int8))
         assert int(lab.max()) == int(spaces.max()), kind
 
 
