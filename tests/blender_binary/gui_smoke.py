@@ -233,19 +233,20 @@ def step():
 # --- OPENPORTALS_GUI_MODE=undo and =reload: sequential scripts, one generator each, driven by a
 # timer (each `yield` hands control back to the event loop for that many seconds).
 
+def _bpy_scenes():
+    """tests/addon/bpy_scenes.py, loaded by path (this script runs inside Blender, not pytest)."""
+    import importlib.util
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "addon", "bpy_scenes.py")
+    spec = importlib.util.spec_from_file_location("openportals_bpy_scenes", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def snapshot_all():
     """Every datablock's name in every bpy.data collection (not the UI's), and the results."""
-    out = {}
-    for attr in dir(bpy.data):
-        coll = getattr(bpy.data, attr, None)
-        if isinstance(coll, bpy.types.bpy_prop_collection) and attr not in ("window_managers", "workspaces", "screens"):
-            try:
-                out[attr] = sorted(x.name for x in coll)
-            except (AttributeError, TypeError):
-                continue
-    p = bpy.context.scene.openportals
-    out["stats_json"], out["ray_stats_json"] = p.stats_json, p.ray_stats_json
-    return out
+    return _bpy_scenes().snapshot_all(bpy)
 
 
 def wait_for_window():

@@ -191,3 +191,28 @@ def test_gui_esc_cancels_a_running_extraction(blender_root, installed_user, two_
     assert report["operator_result"] == ["RUNNING_MODAL"]
     assert report["after"] == report["before"] and "OpenPortals" not in report["after"]["collections"]
     print("cancel", report["steps"])
+
+
+def test_light_portals_operator_and_command(blender_root, installed_user, tmp_path):
+    """Debian's Blender 4.3: Make Light Portals as an operator on the daylit sample (Cycles
+    portal lights facing the rooms), and the light-portals command writing a copy that reopens
+    with them."""
+    blend = REPO / "sample_blends" / "daylit.blend"
+    expr = ("import bpy, json; r = bpy.ops.openportals.light_portals(); "
+            "c = bpy.data.collections['OpenPortals Light Portals']; "
+            "print('LIGHTS' + json.dumps(dict(result=sorted(r), n=len(c.objects), "
+            "portal=all(o.data.cycles.is_portal and o.data.type == 'AREA' for o in c.objects))))")
+    proc = blender_root.blender("-b", blend, "--python-exit-code", "1", "--python-expr", expr,
+                                user_resources=installed_user, timeout=300)
+    line = next(x for x in proc.stdout.splitlines() if x.startswith("LIGHTS"))
+    got = json.loads(line[len("LIGHTS"):])
+    assert got == {"result": ["FINISHED"], "n": 4, "portal": True}, got  # three windows and a door
+    out = tmp_path / "lit.blend"
+    proc = blender_root.blender("-b", blend, "-c", EXTENSION_ID, "light-portals", "--out", out,
+                                user_resources=installed_user, timeout=300)
+    assert out.is_file() and "4 light portal(s)" in proc.stdout, proc.stdout[-3000:] + proc.stderr[-3000:]
+    check = ("import bpy; c = bpy.data.collections['OpenPortals Light Portals']; "
+             "print('REOPENED', sum(o.data.cycles.is_portal for o in c.objects))")
+    proc = blender_root.blender("-b", out, "--python-exit-code", "1", "--python-expr", check,
+                                user_resources=installed_user, timeout=120)
+    assert "REOPENED 4" in proc.stdout, proc.stdout[-3000:]

@@ -44,7 +44,7 @@ def test_gui_undo_and_redo_an_extraction(blender_root, installed_user, two_rooms
 
 def test_gui_save_reopen_ray_bundle_and_rerun(blender_root, installed_user, two_rooms_blend, tmp_path):
     r = _gui(blender_root, installed_user, two_rooms_blend, tmp_path / "reload", "reload")
-    kinds = ("objects", "meshes", "materials", "collections", "stats_json")
+    kinds = ("objects", "meshes", "materials", "collections", "stats")
     assert _names(r["reopened"], *kinds) == _names(r["extracted"], *kinds)
     before, after = r["checks_before"], r["checks_after"]
     assert after == before, (before, after)
