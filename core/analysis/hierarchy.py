@@ -7,10 +7,10 @@ neighbours across portals that are not constrictions.
 
 The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
 
-0. *The outside*: with ``border="empty"`` the regions that hold a voxel of the grid's border
-   are the world around the scene (the padding air, the sky), all joined through the empty
-   world beyond the grid; they become one region, the outside, first (6-connected through that
-   world, not always inside the grid). Level 0.
+0. *Pockets of the outside*: with ``border="empty"`` a region that holds a voxel of the grid's
+   border but has no portal (padding air sealed between a wall's outer face and the border) is
+   joined, through the empty world beyond the grid, to the largest region on the border
+   (6-connected through that world, not inside the grid). Level 0.
 1. *Passage radius* of a portal: the largest opening found on both sides of one of its faces,
    ``max over faces (x, y) of min(Ω(x), Ω(y))``, the radius of the biggest ball that gets
    through it (:func:`passage_radius`).
@@ -178,12 +178,17 @@ class _Tree:
 
 
 def _merge_outside(tree, outside):
-    """Step 0 of the rule: the regions of the world around the scene become one. They are
-    joined through the empty world beyond the grid even where no portal joins them inside it
-    (a pocket of padding air between a wall's outer face and the grid's border)."""
-    out = sorted({int(a) for a in outside if 0 < int(a) <= tree.n})
-    node = out[0] if out else None
-    for a in out[1:]:
+    """Step 0 of the rule: pockets of the world around the scene (regions on the grid's border
+    with no portal, sealed inside the grid between a wall's outer face and the border) join the
+    largest region on the border, to which the empty world beyond the grid joins them. Regions
+    on the border that have portals (the air around a building, a roofless room) are left to
+    the other steps."""
+    out = [int(a) for a in outside if 0 < int(a) <= tree.n]
+    pockets = [a for a in out if not tree.edges[a]]
+    if len(out) < 2 or not pockets:
+        return
+    node = largest = max(out, key=lambda a: (tree.vol[a], -a))
+    for a in sorted(set(pockets) - {largest}):
         node = tree.join(node, a, 0.0)
 
 

@@ -132,14 +132,17 @@ def test_merge_zero_is_the_paper_and_levels_nest():
 
 def _with_the_world(solid, lab):
     """The grid inside one more layer of empty voxels (border="empty": nothing outside the grid
-    is scene), that layer carrying the label of the outside (the regions on the grid's border,
-    which the hierarchy makes one region)."""
+    is scene), that layer carrying a label of its own: a pocket on the border that the hierarchy
+    joined to another border region is connected to it through that layer."""
     border = np.setdiff1d(np.unique(np.concatenate([np.take(lab, i, a).ravel() for a in range(3)
                                                     for i in (0, -1)])), [0])
-    assert len(border) <= 1  # one outside at any positive merge
     if not len(border):
         return solid, lab
-    return np.pad(solid, 1, constant_values=False), np.pad(lab, 1, constant_values=int(border[0]))
+    world = int(lab.max()) + 1
+    wl = np.pad(lab, 1, constant_values=world)
+    for r in border:  # a border region and the world around the grid are one 6-connected space
+        wl[wl == r] = world
+    return np.pad(solid, 1, constant_values=False), wl
 
 
 def test_merged_regions_are_6_connected_and_merge_one_joins_each_space():
@@ -153,10 +156,18 @@ def test_merged_regions_are_6_connected_and_merge_one_joins_each_space():
             lab = res.labels
             assert (lab[~solid] > 0).all() and (lab[solid] == 0).all()
             world_solid, world_lab = _with_the_world(solid, lab)
-            for r in range(1, int(lab.max()) + 1):
+            for r in np.unique(world_lab[world_lab > 0]):
                 assert oracles.is_6_connected(world_lab == r), (kind, t, r)
-        spaces = oracles.components(~world_solid, np.zeros(world_solid.shape, np.int8))
-        assert int(lab.max()) == int(spaces.max()), kind
+        spaces = oracles.components(~solid, np.zeros(solid.shape, np.int8))
+        # merge=1: one region per connected space, except that pockets on the border (paper
+        # regions there with no portal) join the largest border region through the world
+        paper = core.analyze(solid, merge=0)
+        border = np.setdiff1d(np.unique(np.concatenate([np.take(paper.labels, i, a).ravel()
+                                                        for a in range(3) for i in (0, -1)])), [0])
+        pockets = {int(r) for r in border if not paper.regions[r - 1].neighbours}
+        largest = max(border, key=lambda r: (paper.regions[r - 1].voxel_count, -r)) if len(border) else None
+        absorbed = len(pockets - {largest}) if len(border) >= 2 else 0
+        assert int(lab.max()) == int(spaces.max()) - absorbed, kind
 
 
 def test_merge_regions_equals_analyze_at_that_level():
