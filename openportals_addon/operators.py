@@ -188,9 +188,11 @@ def launch_ray_bundle(context, scene=None):
         raise ValueError(f"The ray origin is not in the empty space of the grid ({exc}): move the 3D cursor "
                          "or the origin object into an empty region") from exc
     kw = {"normal": normal, "hemisphere": "uniform"} if strategy == "hemisphere" else {}
+    rs = session.ray_scene(v, t)
+    if strategy == "portal":  # aim at the portal faces the origin sees (all of them where it sees none)
+        kw = {"visibility": "auto", "scene": rs}
     rays = core.sample_rays(ex.analysis, origin, int(props.ray_count),
                             strategy="portal" if strategy == "portal" else "local", seed=int(props.ray_seed), **kw)
-    rs = session.ray_scene(v, t)
     out = core.trace_outcomes(ex.analysis, rs, rays)
     stats = out.summary(strategy, rs.backend)
     if rays.visible is not None and len(rays) and not rays.visible.any():

@@ -152,9 +152,10 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
         to the target's region in the region graph, area-weighted (see ``route_by``). With
         neither ``portal`` nor ``target``, all the origin region's portals are used,
         area-weighted (Fig. 7).
-    visibility : bool
+    visibility : bool or "auto"
         Portal strategy: sample only portal faces whose centre is visible from the origin
-        (through empty voxels, or against ``scene`` triangles when given).
+        (through empty voxels, or against ``scene`` triangles when given); ``True`` refuses
+        where none is, ``"auto"`` then samples them all (and warns, below).
     seed : int, numpy Generator or None.
     weight : {"area", "solid_angle"}
         How a portal is chosen: by area, or by its approximate solid angle from the origin
@@ -186,6 +187,8 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     is the sum, over every sampled face the ray crosses, of P / A * r^2 / |cos theta|.
     """
     _check_options(strategy, weight, route_by, hemisphere)
+    if visibility not in (False, True, "auto"):
+        raise ValueError(f"visibility must be False, True or 'auto'; got {visibility!r}")
     n = int(n)
     if n < 0:
         raise ValueError(f"n must be a non-negative number of rays; got {n}")
@@ -203,7 +206,8 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
                     np.full((n, 3), np.nan), region, strategy, np.ones(n, bool))
     chosen = choose_portals(result, o, region, portal, target, hop, route_by)
     faces = _portal_faces(result, chosen)
-    keep = _visible_faces(result, o, faces, scene) if visibility else np.ones(len(faces[0]), bool)
+    keep = (_visible_faces(result, o, faces, scene, required=visibility is True) if visibility
+            else np.ones(len(faces[0]), bool))
     return _portal_rays(result, o, region, faces, keep, n, rng, weight)
 
 
@@ -244,9 +248,9 @@ def _portal_faces(result, chosen):
     return tuple(np.concatenate(col) for col in zip(*parts))
 
 
-def _visible_faces(result, o, faces, scene):
+def _visible_faces(result, o, faces, scene, required=True):
     """Bool per face: its centre is visible from ``o`` (against ``scene`` triangles, or through
-    empty voxels)."""
+    empty voxels). Where none is: an error if ``required``, else every face."""
     centres = faces[0]
     if scene is not None:
         v = centres - o
@@ -255,7 +259,9 @@ def _visible_faces(result, o, faces, scene):
     else:
         keep = voxel_visible(result.grid, o, centres)
     if not keep.any():
-        raise ValueError("no face of the chosen portal(s) is visible from the origin")
+        if required:
+            raise ValueError("no face of the chosen portal(s) is visible from the origin")
+        return np.ones(len(centres), bool)
     return keep
 
 

@@ -345,8 +345,10 @@ def test_ray_bundle_counts_are_the_cores_on_the_same_rays(ajar, addon):
     got = p.ray_stats
     ex, v, t = session.current(bpy.context, scene)
     core = addon.core
-    rays = core.sample_rays(ex.analysis, conftest.AJAR.points["back_room"], 150, strategy="portal", seed=3)
-    out = core.trace_outcomes(ex.analysis, core.RayScene(v, t), rays)
+    rs = core.RayScene(v, t)
+    rays = core.sample_rays(ex.analysis, conftest.AJAR.points["back_room"], 150, strategy="portal", seed=3,
+                            visibility="auto", scene=rs)  # the faces the origin sees, as the bundle aims
+    out = core.trace_outcomes(ex.analysis, rs, rays)
     want = out.summary("portal", got["backend"])
     assert got == want
     curves = bpy.data.objects["OpenPortals Rays"].data

@@ -206,6 +206,13 @@ def test_visibility_in_a_concave_region():
     for scene_arg in (None, scene):
         rays = core.sample_rays(res, seen, 200, strategy="portal", visibility=True, scene=scene_arg, seed=9)
         assert core.trace_outcomes(res, scene, rays).exit_rate == 1.0
+        auto = core.sample_rays(res, seen, 200, strategy="portal", visibility="auto", scene=scene_arg, seed=9)
+        np.testing.assert_array_equal(auto.directions, rays.directions)  # "auto" where something is visible
+    with pytest.warns(core.ShadowWarning):  # "auto" where nothing is: every face, and the warning
+        auto = core.sample_rays(res, hidden, 200, strategy="portal", visibility="auto", seed=9)
+    np.testing.assert_array_equal(auto.directions, hidden_rays.directions)
+    with pytest.raises(ValueError, match="visibility must be"):
+        core.sample_rays(res, seen, 5, strategy="portal", visibility="yes")
 
 
 def test_seed_reproduces(two_rooms):
