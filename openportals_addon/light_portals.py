@@ -151,12 +151,11 @@ def make_light_portals(context, scene=None, min_size=None, **overrides):
     scene = scene or context.scene
     if not world_gives_light(scene):
         raise ValueError(f"The world of scene '{scene.name}' gives no light (no world, or a black or "
-                               "zero-strength background): light portals only guide the world's light, "
-                               "none made")
+                         "zero-strength background): light portals only guide the world's light, none made")
     found, _ = find_openings(context, scene, min_size, **overrides)
     if not found.exterior:
         raise ValueError(f"No opening to the world in scene '{scene.name}' (a closed scene, or "
-                               f"openings under the minimum size): no light portal made")
+                         "openings under the minimum size): no light portal made")
     return build_light_portals(scene, found.exterior), found
 
 
