@@ -34,6 +34,13 @@ def _depsgraph(context, scene, view_layer):
     return dg
 
 
+def view_layer_of(context, scene):
+    """The view layer a run reads: the context's when it shows ``scene``, else the scene's first."""
+    if context is not None and getattr(context, "scene", None) == scene:
+        return context.view_layer
+    return scene.view_layers[0]
+
+
 def gather(context, scene=None, view_layer=None, settings=None):
     """Triangles of the objects that count, in world coordinates.
 
@@ -41,7 +48,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
     ValueError with a message for the info area when there is nothing to use.
     """
     scene = scene or context.scene
-    view_layer = view_layer or (context.view_layer if context and context.scene == scene else scene.view_layers[0])
+    view_layer = view_layer or view_layer_of(context, scene)
     settings = settings or scene.openportals
     chosen = None
     if settings.source == "COLLECTION":

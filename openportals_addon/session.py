@@ -20,8 +20,8 @@ def prepare(context, scene=None, **overrides):
     settings are checked once, here, where they are made."""
     scene = scene or context.scene
     props = scene.openportals
-    view_layer = scene.view_layers[0] if context is None or context.scene != scene else context.view_layer
-    v, t, info = scene_mod.gather(context, scene, settings=props)
+    view_layer = scene_mod.view_layer_of(context, scene)
+    v, t, info = scene_mod.gather(context, scene, view_layer, settings=props)
     settings = props.to_settings(bounds=scene_mod.bounds_of(props),
                                  seeds=scene_mod.seeds_of(scene, props, view_layer), **overrides)
     return settings, v, t, info

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..budget import check_analysis, release_free_memory
-from ..voxels.grid import VoxelGrid, as_solid
+from ..voxels.grid import VoxelGrid, as_solid, border_values
 from .distance import chessboard_distance
 from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
 from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
@@ -100,12 +100,6 @@ def _leaves(labeling, fl, of, rr, solid):
     return lab, lab
 
 
-def _border_labels(labels):
-    """Labels of the regions holding a voxel of the grid's border: the world around the scene."""
-    faces = [np.take(labels, i, axis=a).ravel() for a in range(3) for i in (0, -1)]
-    return np.setdiff1d(np.unique(np.concatenate(faces)), [0])
-
-
 def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1,
                     merge: float = DEFAULT_MERGE) -> AnalysisResult:
     """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``)."""
@@ -138,7 +132,7 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
 
     t = time.perf_counter()
     tree = region_hierarchy(leaves, of.opening, roots, portals, regions,
-                            outside=_border_labels(leaves) if border == "empty" else ())
+                            outside=border_values(leaves) if border == "empty" else ())
     times["hierarchy"] = time.perf_counter() - t
     stats = {"shape": tuple(int(n) for n in solid.shape), "seconds": times, "regions": len(regions),
              "portals": len(portals), "paper_regions": len(regions), "reassigned_voxels": moved,

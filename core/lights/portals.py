@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import cc3d
 import numpy as np
 
+from ..voxels.grid import border_values
 from .openings import OpeningScene, gather_openings
 
 
@@ -104,10 +105,8 @@ def _exterior(lab, exterior):
     """(is_ext per label value, explicit outside mask or None)."""
     top = int(lab.max()) + 1
     if exterior is None:
-        border = np.concatenate([lab[[0, -1]].ravel(), lab[:, [0, -1]].ravel(), lab[:, :, [0, -1]].ravel()])
         is_ext = np.zeros(top, bool)
-        is_ext[border] = True
-        is_ext[0] = False
+        is_ext[border_values(lab)] = True
         return is_ext, None
     ext = np.asarray(exterior)
     if ext.dtype == np.bool_ and ext.shape == lab.shape:

@@ -93,6 +93,13 @@ class VoxelGrid:
         return replace(self, solid=solid, **counts)
 
 
+def border_values(array: np.ndarray) -> np.ndarray:
+    """Sorted distinct non-zero values on the six faces of a 3-D array (the labels of the
+    regions or components that touch the grid's border)."""
+    faces = [np.take(array, i, axis=a).ravel() for a in range(3) for i in (0, -1)]
+    return np.setdiff1d(np.unique(np.concatenate(faces)), [0])
+
+
 def as_solid(solid) -> np.ndarray:
     """Return ``solid`` as a C-contiguous 3-D boolean array, or raise a clear error.
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import cc3d
 import numpy as np
 
-from .grid import as_solid
+from .grid import as_solid, border_values
 
 
 def keep_reachable(solid, seeds) -> np.ndarray:
@@ -79,9 +79,7 @@ def leak_report(grid, points=None) -> dict:
     """
     solid = np.asarray(grid.solid)
     lab = cc3d.connected_components(~solid, connectivity=6)
-    border = np.concatenate([lab[0].ravel(), lab[-1].ravel(), lab[:, 0].ravel(), lab[:, -1].ravel(),
-                             lab[:, :, 0].ravel(), lab[:, :, -1].ravel()])
-    outside = np.setdiff1d(np.unique(border), [0])
+    outside = border_values(lab)
     empty = int((~solid).sum())
     share = float(np.isin(lab, outside).sum() / max(empty, 1))
     leaking, sealed = [], []
