@@ -128,6 +128,12 @@ def degenerate(vertices: np.ndarray, triangles: np.ndarray, corners=None) -> np.
     c = corner_columns(vertices, triangles) if corners is None else corners
     corner = c.transpose(1, 0, 2)  # [corner, coordinate, triangle]; columns stay contiguous
     e1, e2, e3 = corner[1] - corner[0], corner[2] - corner[0], corner[2] - corner[1]
+    # Scale each triangle to unit size first: the test compares fourth powers of lengths, which
+    # overflow for coordinates near 1e77 (and underflow near 1e-77) although the triangle is fine.
+    scale = np.maximum(np.abs(e1).max(0), np.abs(e2).max(0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(scale > 0, 1.0 / scale, 0.0)
+    e1, e2, e3 = e1 * inv, e2 * inv, e3 * inv
     area2 = np.zeros(e1.shape[1])  # |e1 x e2|^2, (twice the area)^2
     for i, j in ((1, 2), (2, 0), (0, 1)):
         area2 += (e1[i] * e2[j] - e1[j] * e2[i]) ** 2

@@ -166,6 +166,11 @@ def mesh_box(mesh):
     return used.min(axis=0), used.max(axis=0)
 
 
+# World coordinates and voxel sizes beyond this (or voxels below its inverse) make areas and
+# volumes overflow or underflow; Blender's own vertices stop at about 3.4e38 (32-bit floats).
+WORLD_LIMIT = 1e30
+
+
 def grid_geometry(mesh, resolution, voxel_size, bounds, padding):
     """Where the grid lies, from checked arguments (:func:`check_size`) and the mesh's box:
     ``(origin, voxel size, shape, asked, extent, padding)``, the last three for the budget's
@@ -178,6 +183,10 @@ def grid_geometry(mesh, resolution, voxel_size, bounds, padding):
         raise ValueError("the mesh is a single point: its bounding box has no size to voxelize")
     size = float(extent.max()) / resolution if voxel_size is None else voxel_size
     scale = float(np.abs(np.concatenate([lo, hi])).max())
+    if scale > WORLD_LIMIT or not WORLD_LIMIT ** -1 <= size <= WORLD_LIMIT:
+        raise ValueError(f"the scene reaches {scale:g} units with voxels of {size:g}: outside what OpenPortals "
+                         f"measures (coordinates up to {WORLD_LIMIT:g}, voxels of at least {WORLD_LIMIT ** -1:g} "
+                         "units, where areas and volumes stay finite); scale the scene or apply its transforms")
     if size < scale * 1e-12:
         raise ValueError(f"voxel_size {size:g} is below the precision of coordinates as large as {scale:g}; "
                          "use a larger voxel_size or move the scene to the origin")

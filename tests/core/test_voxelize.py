@@ -2,6 +2,7 @@
 
 import math
 import sys
+import warnings
 
 import cc3d
 import numpy as np
@@ -10,6 +11,7 @@ import trimesh
 
 import core
 from core import VoxelGrid, budget, keep_reachable, voxelize
+from core.voxels.mesh import degenerate
 from core.voxels.raytrace import RayScene, embree_available
 from tests.core.scenes import read_obj, scene_path, skip_reason
 
@@ -366,6 +368,15 @@ def test_millimetre_and_ten_kilometre_scenes_give_the_same_grid(scale):
     assert g.voxel_size == pytest.approx(ref.voxel_size * scale)
 
 
+@pytest.mark.parametrize("scale", [1e-80, 1e-20, 1e20, 1e80, 1e200])
+def test_zero_area_test_holds_at_any_scale_without_overflow(scale):
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0], [3, 1e-7, 0]]) * scale + 5 * scale
+    t = np.array([[0, 1, 2], [0, 1, 3], [0, 1, 4], [2, 2, 2]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow or underflow on the way
+        assert degenerate(v, t).tolist() == [False, True, False, True]
+
+
 def test_degenerate_triangles_are_skipped_and_counted():
     v, t, _ = sphere(2)
     ref = voxelize(v, t, resolution=20)
@@ -420,6 +431,8 @@ GOOD_V, GOOD_T, _ = box()
     (GOOD_V, GOOD_T, {"bounds": [[0, 0, 0], [1, 1]]}, "bounds must be"),
     (GOOD_V, GOOD_T, {"padding": -1}, "padding"),
     (GOOD_V + 1e7, GOOD_T, {"resolution": None, "voxel_size": 1e-9}, "precision"),
+    (GOOD_V * 1e40, GOOD_T, {}, "outside what OpenPortals measures"),
+    (GOOD_V * 1e-40, GOOD_T, {}, "outside what OpenPortals measures"),
 ])
 def test_bad_input_is_refused_clearly(vertices, triangles, kw, message):
     kw = {"resolution": 10, **kw}
