@@ -102,7 +102,7 @@ bench: $(VENV)/.installed
 	$(PY) bench/bench_core.py
 	$(PY) bench/bench_voxelize.py
 	$(PY) bench/claims.py
-	$(PY) bench/sweep.py --out docs
+	$(PY) bench/sweep.py --merge 0 --out docs
 	$(PY) bench/regions.py
 	$(PY) bench/light_portals_fit.py
 	$(PY) bench/light_portals.py

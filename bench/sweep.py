@@ -7,6 +7,7 @@ time against each accuracy measure). Columns:
 
 - ``t_voxelize, t_distance, t_opening, t_labels, t_portals, t_sample, t_trace`` seconds per
   stage; ``t_total`` voxelize + analysis; ``peak_mb`` peak traced memory of voxelize + analyze.
+- ``merge``: the region hierarchy's level (``--merge``; the product's default, 0 = the paper).
 - ``regions, portals, reassigned_voxels, detached_parts``: the analysis' counts.
 - ``door_drift_m``, ``door_area_change``: the portal(s) in the scene's main passage (sample
   scenes) or the largest portal between large regions (real scenes), against the finest grid:
@@ -151,7 +152,7 @@ def rates(res, grid, scene, s, is_sample, name):
     return out
 
 
-def run(name, resolutions):
+def run(name, resolutions, merge=core.DEFAULT_MERGE):
     v, t, s, is_sample = load(name)
     scene = core.RayScene(v, t)
     rows, kept = [], []
@@ -165,11 +166,11 @@ def run(name, resolutions):
             print(f"  {name} @ {n}: {e}", flush=True)
             break
         t_vox = time.perf_counter() - t0
-        res = core.analyze(grid)
+        res = core.analyze(grid, merge=merge)
         peak = tracemalloc.get_traced_memory()[1] / 2**20
         tracemalloc.stop()
         sec = res.stats["seconds"]
-        row = dict(scene=name, resolution=n, shape="x".join(map(str, grid.solid.shape)),
+        row = dict(scene=name, resolution=n, merge=merge, shape="x".join(map(str, grid.solid.shape)),
                    voxel_size=float(grid.voxel_size), t_voxelize=t_vox, **{f"t_{k}": sec[k] for k in sec},
                    t_total=t_vox + sum(sec.values()), peak_mb=peak, regions=res.stats["regions"],
                    portals=res.stats["portals"], reassigned_voxels=res.stats["reassigned_voxels"],
@@ -198,7 +199,7 @@ def run(name, resolutions):
     return rows
 
 
-COLUMNS = ["scene", "resolution", "shape", "voxel_size", "t_voxelize", "t_distance", "t_opening", "t_labels", "t_portals", "t_total", "t_sample", "t_trace", "peak_mb", "regions", "portals", "reassigned_voxels", "detached_parts", "leak", "door_drift_m", "door_area_change", "stability", "portal_exit", "portal_reach", "local_exit", "local_reach", "note"]
+COLUMNS = ["scene", "resolution", "merge", "shape", "voxel_size", "t_voxelize", "t_distance", "t_opening", "t_labels", "t_portals", "t_total", "t_sample", "t_trace", "peak_mb", "regions", "portals", "reassigned_voxels", "detached_parts", "leak", "door_drift_m", "door_area_change", "stability", "portal_exit", "portal_reach", "local_exit", "local_reach", "note"]
 
 
 def _parse(row):
@@ -261,6 +262,8 @@ def main(argv=None):
     ap.add_argument("--out", default="docs")
     ap.add_argument("--max-voxels", type=float, default=60e6,
                     help="skip grids with more voxels than this (estimated from the bounds)")
+    ap.add_argument("--merge", type=float, default=core.DEFAULT_MERGE,
+                    help="region hierarchy level (0 = the paper's regions; default the product's)")
     ap.add_argument("--append", action="store_true",
                     help="keep the rows of other scenes already in the CSV")
     args = ap.parse_args(argv)
@@ -277,7 +280,7 @@ def main(argv=None):
             v, _, _, _ = load(name)
             ext = v.max(0) - v.min(0)
             res = [n for n in res if np.prod(np.ceil(ext / (ext.max() / n)) + 2) <= args.max_voxels]
-        rows += run(name, res)
+        rows += run(name, res, args.merge)
         _write(path, rows)     # after each scene, so an interrupted sweep keeps what it measured
     print(path)
     for f in charts(rows, args.out):
