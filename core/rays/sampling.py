@@ -19,17 +19,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .pdf import square_pdf
 from .routes import geometric_route_portals, portal_faces_world, portals_of, route_portals
 from .tracing import voxel_visible
+from .visibility import through_squares, visible_faces
 
 STRATEGIES = ("local", "portal")
 WEIGHTS = ("area", "solid_angle")
 HEMISPHERES = ("cosine", "uniform")
 ROUTES = ("length", "portals")
-
-# Ray-face pairs tested at once when summing the pdf over every face a ray crosses.
-_PAIRS_PER_BLOCK = 1 << 21
-
 
 class ShadowWarning(UserWarning):
     """No sampled portal point is visible from the origin: every ray would hit geometry."""
@@ -103,40 +101,9 @@ def _local(rng, n, normal, hemisphere):
     return local @ np.stack([t, b, nrm]), pdf
 
 
-def _direction_pdf(o, d, centres, axis, area, face_prob):
-    """Solid-angle pdf of directions ``d`` from ``o``: sum over every sampled face the ray crosses.
-
-    A face f with probability ``face_prob[f]`` and a uniform point on it has area density
-    face_prob / area; converted to solid angle by r^2 / |cos|. A ray may cross several faces of
-    a folded portal, so the densities of all crossings add up.
-    """
-    n, k = len(d), len(centres)
-    out = np.zeros(n)
-    half = 0.5 * np.sqrt(area)  # faces are squares when voxels are cubes
-    dens = face_prob / area
-    block = max(1, _PAIRS_PER_BLOCK // max(k, 1))
-    others = np.array([[1, 2], [0, 2], [0, 1]])[axis]  # (k, 2)
-    for s in range(0, n, block):
-        dd = d[s:s + block]
-        da = dd[:, axis]  # (b, k)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (centres[np.arange(k), axis] - o[axis])[None, :] / da
-        ok = np.isfinite(t) & (t > 0)
-        hit = ok.copy()
-        for c in range(2):
-            oc = others[:, c]
-            pc = o[oc][None, :] + t * dd[:, oc]
-            hit &= np.abs(pc - centres[np.arange(k), oc][None, :]) <= half[None, :]
-        cos = np.abs(da)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            contrib = np.where(hit, dens[None, :] * t * t / cos, 0.0)
-        out[s:s + block] = contrib.sum(axis=1)
-    return out
-
-
 def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
                 visibility=False, seed=None, *, weight="area", normal=None, hemisphere="cosine",
-                scene=None, hop=1, route_by="length") -> Rays:
+                scene=None, hop=1, route_by="length", subdivide=None, beyond=2.0) -> Rays:
     """Sample ``n`` rays from a world point, locally or through opening portals.
 
     Parameters
@@ -152,10 +119,14 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
         to the target's region in the region graph, area-weighted (see ``route_by``). With
         neither ``portal`` nor ``target``, all the origin region's portals are used,
         area-weighted (Fig. 7).
-    visibility : bool or "auto"
+    visibility : bool, "auto" or "through"
         Portal strategy: sample only portal faces whose centre is visible from the origin
         (through empty voxels, or against ``scene`` triangles when given); ``True`` refuses
-        where none is, ``"auto"`` then samples them all (and warns, below).
+        where none is, ``"auto"`` then samples them all (and warns, below). ``"through"``
+        splits each face into ``subdivide x subdivide`` squares and samples uniformly on those
+        whose centre ray stays clear up to the face and ``beyond`` passage diameters past it
+        (the rays clear the passage, not only its near side); where none does, it does what
+        ``"auto"`` does.
     seed : int, numpy Generator or None.
     weight : {"area", "solid_angle"}
         How a portal is chosen: by area, or by its approximate solid angle from the origin
@@ -163,13 +134,18 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     normal : (3,) or None
         Local strategy from a surface point: sample the hemisphere around ``normal``.
     hemisphere : {"cosine", "uniform"}, with ``normal``.
-    scene : :class:`core.RayScene` or None, exact visibility tests for ``visibility=True``.
+    scene : :class:`core.RayScene` or None, exact visibility tests for ``visibility``.
     hop : int, with ``target``: aim at the portals of the ``hop``-th step of the shortest routes
         (1 = the origin region's own portals, the default; 2 = the far side of the first
         region on the way, which for a narrow passage region is the passage's exit).
     route_by : {"length", "portals"}, with ``target``: shortest by world length (origin ->
         portal centroids -> target; every first portal within 15% of the shortest is kept), or by
         the number of portals crossed (every first hop of a fewest-portals route).
+    subdivide : int >= 1 or None, with ``visibility="through"``: squares per face side; None:
+        per portal, squares at most an eighth of the passage's diameter (1 to 4).
+    beyond : float >= 0, with ``visibility="through"``: how far past a face its squares' centre
+        rays must stay clear, in diameters of the portal's passage (``2 * passage_radius``
+        voxels, at least 2 voxels).
 
     Returns
     -------
@@ -184,11 +160,11 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
 
     Portal pdf: a face f of the chosen portals has probability P(portal) / faces(portal); a
     uniform point y on it has area density P / A(portal), and a direction's solid-angle density
-    is the sum, over every sampled face the ray crosses, of P / A * r^2 / |cos theta|.
+    is the sum, over every sampled face the ray crosses, of P / A * r^2 / |cos theta|. With
+    ``visibility="through"`` the same holds with the kept squares for faces.
     """
     _check_options(strategy, weight, route_by, hemisphere)
-    if visibility not in (False, True, "auto"):
-        raise ValueError(f"visibility must be False, True or 'auto'; got {visibility!r}")
+    _check_visibility(visibility, subdivide, beyond)
     n = int(n)
     if n < 0:
         raise ValueError(f"n must be a non-negative number of rays; got {n}")
@@ -206,9 +182,22 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
                     np.full((n, 3), np.nan), region, strategy, np.ones(n, bool))
     chosen = choose_portals(result, o, region, portal, target, hop, route_by)
     faces = _portal_faces(result, chosen)
+    if visibility == "through":
+        squares = through_squares(result, o, faces, scene, subdivide and int(subdivide), float(beyond))
+        if len(squares[0]):
+            return _portal_rays(result, o, region, squares, np.ones(len(squares[0]), bool), n, rng, weight)
     keep = (_visible_faces(result, o, faces, scene, required=visibility is True) if visibility
             else np.ones(len(faces[0]), bool))
     return _portal_rays(result, o, region, faces, keep, n, rng, weight)
+
+
+def _check_visibility(visibility, subdivide, beyond):
+    if visibility not in (False, True, "auto", "through"):
+        raise ValueError(f"visibility must be False, True, 'auto' or 'through'; got {visibility!r}")
+    if subdivide is not None and (int(subdivide) != subdivide or subdivide < 1):
+        raise ValueError(f"subdivide must be a whole number of squares per face side, 1 or more; got {subdivide!r}")
+    if not np.isfinite(beyond) or beyond < 0:
+        raise ValueError(f"beyond must be a length of 0 or more passage diameters; got {beyond!r}")
 
 
 def _check_options(strategy, weight, route_by, hemisphere):
@@ -252,12 +241,7 @@ def _visible_faces(result, o, faces, scene, required=True):
     """Bool per face: its centre is visible from ``o`` (against ``scene`` triangles, or through
     empty voxels). Where none is: an error if ``required``, else every face."""
     centres = faces[0]
-    if scene is not None:
-        v = centres - o
-        dist = np.linalg.norm(v, axis=1)
-        keep = ~scene.occluded(np.broadcast_to(o, v.shape), v, tmax=dist * (1 - 1e-6))
-    else:
-        keep = voxel_visible(result.grid, o, centres)
+    keep = visible_faces(result, o, centres, scene)
     if not keep.any():
         if required:
             raise ValueError("no face of the chosen portal(s) is visible from the origin")
@@ -296,12 +280,13 @@ def _portal_rays(result, o, region, faces, keep, n, rng, weight):
     uv = rng.random((n, 2)) - 0.5
     pts = centres[f].copy()
     others = np.array([[1, 2], [0, 2], [0, 1]])[axis[f]]
+    side = np.sqrt(area[f])  # a voxel face, or a square of one
     for c in range(2):
-        pts[np.arange(n), others[:, c]] += uv[:, c] * result.voxel_size
+        pts[np.arange(n), others[:, c]] += uv[:, c] * side
     v = pts - o
     d = v / np.linalg.norm(v, axis=1)[:, None]
     sel = face_prob > 0
-    pdf = _direction_pdf(o, d, centres[sel], axis[sel], area[sel], face_prob[sel])
+    pdf = square_pdf(o, d, result.grid.origin, centres[sel], axis[sel], np.sqrt(area[sel]), face_prob[sel])
     visible = voxel_visible(result.grid, o, pts) if n else np.zeros(0, bool)
     if n and not visible.any():
         warnings.warn(f"no ray from {np.round(o, 3).tolist()} can pass the portal(s) it is aimed at: the "

@@ -113,3 +113,21 @@ def is_6_connected(mask: np.ndarray) -> bool:
     if not mask.any():
         return True
     return components(mask, np.zeros(mask.shape, np.int8)).max() == 1
+
+
+def square_pdf(o, d, centres, axis, side, prob) -> np.ndarray:
+    """Solid-angle density of directions ``d`` from ``o`` for a uniform point on squares chosen
+    with probability ``prob``: every ray against every square, summed over the crossings."""
+    o = np.asarray(o, float)
+    others = np.array([[1, 2], [0, 2], [0, 1]])
+    out = np.zeros(len(d))
+    for f in range(len(centres)):
+        a = axis[f]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (centres[f, a] - o[a]) / d[:, a]
+        p = o + t[:, None] * d
+        inside = np.all(np.abs(p[:, others[a]] - centres[f, others[a]]) < 0.5 * side[f], axis=1)
+        hit = np.isfinite(t) & (t > 0) & inside
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out += np.where(hit, prob[f] / side[f] ** 2 * t * t / np.abs(d[:, a]), 0.0)
+    return out
