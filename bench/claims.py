@@ -1,12 +1,20 @@
 """The paper's sampling claims on the sample scenes, as a table (Section 4, Figs. 6-9).
 
     python bench/claims.py [--rays 128] [--seed 0] [--scale 1.0] [--markdown]
+    python bench/claims.py --reach [--resolutions 64 96 ...] [--seeds 4]   # merged regions
+
 
 For each case: an origin in a region, a target area, and what local and portal-sampled rays do
 when traced against the real triangles: ``exit`` = left the origin's region before hitting
 geometry, ``reach`` = entered the target room (its box in ``scene.areas``) before hitting geometry;
 ``reach_region`` = crossed the target point's region.
 :func:`run_case` is what tests/core/test_claims.py calls, at low resolution.
+
+``--reach`` measures target-directed portal reach on the product's merged regions (issue 12):
+for :data:`REACH_CASES`, at every resolution that keeps the scene's narrowest passage at least
+2 voxels wide, for each ``visibility`` mode of :func:`core.sample_rays` (with the scene's
+triangles), over seeds: ``box`` = the ray passes the target room's box before it hits geometry
+(:func:`core.reaches_box`), ``region`` = its first new region is the target's, ``either``.
 """
 
 from __future__ import annotations
@@ -15,7 +23,10 @@ import argparse
 import os
 import sys
 import time
+import warnings
 from dataclasses import dataclass
+
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -50,6 +61,11 @@ CASES = (
     Case("ajar_door: behind the door (concave)", "ajar_door", "back_room_behind_door", "main_room", 112,
          "the paper's limitation: the door passage is hidden behind the door leaf"),
 )
+
+# Target-directed reach on merged regions: (scene, origin, target) named in the scene.
+REACH_CASES = (("ajar_door", "back_room", "main_room"), ("corridor", "corridor", "hall"),
+               ("church", "nave", "south_aisle"), ("church", "south_aisle", "chapel"))
+REACH_MODES = (False, "auto", "through")
 
 _CACHE = {}
 
@@ -97,6 +113,62 @@ def run_case(case: Case, resolution=None, rays=128, seed=0, merge=0.0):
     return rows
 
 
+def open_resolutions(scene_name, candidates, voxels=2.0):
+    """The candidate resolutions (voxels along the longest side) that keep the scene's narrowest
+    named passage at least ``voxels`` voxels wide."""
+    s = samples.sample_scene(scene_name)
+    lo, hi = s.bounds
+    side = float((hi - lo).max())
+    return [n for n in candidates if s.narrowest_passage * n / side >= voxels]
+
+
+def target_reach(scene_name, origin, target, resolution, visibility, seeds=range(4), rays=128,
+                 merge=None):
+    """Reach of portal rays aimed at ``target`` from ``origin`` (names of the scene's points),
+    one dict per seed: ``box``, ``region``, ``either`` (shares of the rays) and ``ms`` (sampling)."""
+    merge = core.DEFAULT_MERGE if merge is None else merge
+    s, _, res, scene, _ = prepare(scene_name, resolution, merge)
+    o, tgt = s.points[origin], s.points[target]
+    goal = res.region_at(tgt)
+    out = []
+    for seed in seeds:
+        t = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", core.ShadowWarning)
+            r = core.sample_rays(res, o, rays, strategy="portal", target=tgt, visibility=visibility,
+                                 scene=scene if visibility else None, seed=seed)
+        ms = 1000 * (time.perf_counter() - t)
+        hits = core.trace_outcomes(res, scene, r)
+        box = tracing.reaches_box(r, hits, *s.areas[target])
+        region = hits.first_region == goal
+        out.append(dict(box=float(box.mean()), region=float(region.mean()),
+                        either=float((box | region).mean()), ms=ms))
+    return out
+
+
+def reach_rows(resolutions, seeds=range(4), rays=128, modes=REACH_MODES):
+    """Rows of the reach table: per case, open resolution and mode, min-max over the seeds."""
+    rows = []
+    for scene_name in dict.fromkeys(c[0] for c in REACH_CASES):
+        for n in open_resolutions(scene_name, resolutions):
+            for _, origin, target in (c for c in REACH_CASES if c[0] == scene_name):
+                for mode in modes:
+                    per = target_reach(scene_name, origin, target, n, mode, seeds, rays)
+                    row = dict(case=f"{scene_name}: {origin} -> {target}", resolution=n, visibility=str(mode))
+                    for k in ("box", "region", "either"):
+                        row[k] = (min(p[k] for p in per), max(p[k] for p in per))
+                    row["ms"] = float(np.median([p["ms"] for p in per]))
+                    rows.append(row)
+                    print(_reach_line(row), flush=True)
+            _CACHE.clear()  # one grid at a time: a 512 grid holds about a gigabyte
+    return rows
+
+
+def _reach_line(row):
+    cells = " | ".join(f"{row[k][0]:.2f}-{row[k][1]:.2f}" for k in ("box", "region", "either"))
+    return f"| {row['case']} | {row['resolution']} | {row['visibility']} | {cells} | {row['ms']:.0f} |"
+
+
 def region_summary(case: Case, resolution=None):
     s, grid, res, _, secs = prepare(case.scene, resolution or case.resolution)
     a = res.region_at(s.points[case.origin])
@@ -116,7 +188,15 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scale", type=float, default=1.0, help="multiply every case's resolution")
     ap.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    ap.add_argument("--reach", action="store_true", help="target-directed reach on merged regions")
+    ap.add_argument("--resolutions", type=int, nargs="+", default=(64, 96, 128, 192, 256, 384, 512))
+    ap.add_argument("--seeds", type=int, default=4, help="with --reach: seeds 0..n-1")
     args = ap.parse_args(argv)
+    if args.reach:
+        print("| case | resolution | visibility | box reach | region reach | either | sampling ms |")
+        print("|---|---|---|---|---|---|---|")
+        reach_rows(args.resolutions, range(args.seeds), args.rays)
+        return 0
     for case in CASES:
         resolution = max(8, int(round(case.resolution * args.scale)))
         info = region_summary(case, resolution)

@@ -189,8 +189,8 @@ def launch_ray_bundle(context, scene=None):
                          "or the origin object into an empty region") from exc
     kw = {"normal": normal, "hemisphere": "uniform"} if strategy == "hemisphere" else {}
     rs = session.ray_scene(v, t)
-    if strategy == "portal":  # aim at the portal faces the origin sees (all of them where it sees none)
-        kw = {"visibility": "auto", "scene": rs}
+    if strategy == "portal":  # aim through the parts of the portals the origin sees through (all where none)
+        kw = {"visibility": "through", "scene": rs}
     rays = core.sample_rays(ex.analysis, origin, int(props.ray_count),
                             strategy="portal" if strategy == "portal" else "local", seed=int(props.ray_seed), **kw)
     out = core.trace_outcomes(ex.analysis, rs, rays)

@@ -103,7 +103,7 @@ def _local(rng, n, normal, hemisphere):
 
 def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
                 visibility=False, seed=None, *, weight="area", normal=None, hemisphere="cosine",
-                scene=None, hop=1, route_by="length", subdivide=None, beyond=2.0) -> Rays:
+                scene=None, hop=1, route_by="length", subdivide=4, beyond=2.0) -> Rays:
     """Sample ``n`` rays from a world point, locally or through opening portals.
 
     Parameters
@@ -123,9 +123,10 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
         Portal strategy: sample only portal faces whose centre is visible from the origin
         (through empty voxels, or against ``scene`` triangles when given); ``True`` refuses
         where none is, ``"auto"`` then samples them all (and warns, below). ``"through"``
-        splits each face into ``subdivide x subdivide`` squares and samples uniformly on those
-        whose centre ray stays clear up to the face and ``beyond`` passage diameters past it
-        (the rays clear the passage, not only its near side); where none does, it does what
+        samples uniformly on the parts of the faces whose centre ray stays clear up to the
+        face and ``beyond`` passage diameters past it (the rays clear the passage, not only its
+        near side): faces on the edge of what is seen are split into ``subdivide x subdivide``
+        squares, each kept by its own centre ray; where nothing is kept, it does what
         ``"auto"`` does.
     seed : int, numpy Generator or None.
     weight : {"area", "solid_angle"}
@@ -141,8 +142,8 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     route_by : {"length", "portals"}, with ``target``: shortest by world length (origin ->
         portal centroids -> target; every first portal within 15% of the shortest is kept), or by
         the number of portals crossed (every first hop of a fewest-portals route).
-    subdivide : int >= 1 or None, with ``visibility="through"``: squares per face side; None:
-        per portal, squares at most an eighth of the passage's diameter (1 to 4).
+    subdivide : int >= 1, with ``visibility="through"``: squares per side of a face on the edge
+        of what is seen through (faces inside it are kept whole, faces outside dropped).
     beyond : float >= 0, with ``visibility="through"``: how far past a face its squares' centre
         rays must stay clear, in diameters of the portal's passage (``2 * passage_radius``
         voxels, at least 2 voxels).
@@ -183,7 +184,7 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     chosen = choose_portals(result, o, region, portal, target, hop, route_by)
     faces = _portal_faces(result, chosen)
     if visibility == "through":
-        squares = through_squares(result, o, faces, scene, subdivide and int(subdivide), float(beyond))
+        squares = through_squares(result, o, faces, scene, int(subdivide), float(beyond))
         if len(squares[0]):
             return _portal_rays(result, o, region, squares, np.ones(len(squares[0]), bool), n, rng, weight)
     keep = (_visible_faces(result, o, faces, scene, required=visibility is True) if visibility
@@ -194,7 +195,7 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
 def _check_visibility(visibility, subdivide, beyond):
     if visibility not in (False, True, "auto", "through"):
         raise ValueError(f"visibility must be False, True, 'auto' or 'through'; got {visibility!r}")
-    if subdivide is not None and (int(subdivide) != subdivide or subdivide < 1):
+    if isinstance(subdivide, bool) or not isinstance(subdivide, (int, np.integer)) or subdivide < 1:
         raise ValueError(f"subdivide must be a whole number of squares per face side, 1 or more; got {subdivide!r}")
     if not np.isfinite(beyond) or beyond < 0:
         raise ValueError(f"beyond must be a length of 0 or more passage diameters; got {beyond!r}")

@@ -65,7 +65,7 @@ def seen_through(result, o, points, beyond, scene=None) -> np.ndarray:
     return voxel_visible(result.grid, o, o + d * far[:, None])
 
 
-def through_squares(result, o, faces, scene=None, k=None, beyond=2.0):
+def through_squares(result, o, faces, scene=None, k=4, beyond=2.0):
     """The sub-squares of the chosen portal faces that the origin sees through.
 
     Parameters
@@ -74,8 +74,8 @@ def through_squares(result, o, faces, scene=None, k=None, beyond=2.0):
     o : (3,) world origin.
     faces : (centres (m, 3), axis (m,), area (m,), owner (m,)), world, as the sampler builds them.
     scene : :class:`core.RayScene` or None (then the test walks the empty voxels).
-    k : int or None, sub-squares per face side; None: per portal, enough that a square is at
-        most an eighth of the passage's diameter (:func:`squares_per_side`).
+    k : int, sub-squares per side of a face on the edge of what is seen (the others are kept
+        or dropped whole by their centre ray).
     beyond : float, how far past the face the centre ray must stay clear, in diameters of the
         owner portal's passage (``2 * passage_radius`` voxels, at least 2 voxels).
 
@@ -91,8 +91,7 @@ def through_squares(result, o, faces, scene=None, k=None, beyond=2.0):
         m = owner == i
         radius = result.portals[int(i)].passage_radius
         length = beyond * vs * max(2 * radius, 2)
-        kk = squares_per_side(radius) if k is None else int(k)
-        c, a, side = _refined(result, o, centres[m], axis[m], np.sqrt(area[m]), kk, length, scene)
+        c, a, side = _refined(result, o, centres[m], axis[m], np.sqrt(area[m]), int(k), length, scene)
         parts.append((c, a, side * side, np.full(len(c), i)))
     return tuple(np.concatenate(col) for col in zip(*parts))
 
@@ -134,15 +133,3 @@ def _edge_faces(g0, centres, axis, side, flag):
             found = own[at] == want
             edge |= ~found | (flag[at] != flag)
     return edge
-
-
-def squares_per_side(passage_radius) -> int:
-    """Sub-squares per voxel face side for a passage of ``passage_radius`` voxels: squares at
-    most an eighth of its diameter wide, 1 to 4 (a face of a wide passage is kept whole).
-
-    Examples
-    --------
-    >>> [squares_per_side(r) for r in (0, 1, 2, 3, 4, 20)]
-    [4, 4, 2, 2, 1, 1]
-    """
-    return int(np.clip(np.ceil(4 / max(int(passage_radius), 1)), 1, 4))

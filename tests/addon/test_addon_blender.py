@@ -347,7 +347,7 @@ def test_ray_bundle_counts_are_the_cores_on_the_same_rays(ajar, addon):
     core = addon.core
     rs = core.RayScene(v, t)
     rays = core.sample_rays(ex.analysis, conftest.AJAR.points["back_room"], 150, strategy="portal", seed=3,
-                            visibility="auto", scene=rs)  # the faces the origin sees, as the bundle aims
+                            visibility="through", scene=rs)  # what the origin sees through, as the bundle aims
     out = core.trace_outcomes(ex.analysis, rs, rays)
     want = out.summary("portal", got["backend"])
     assert got == want

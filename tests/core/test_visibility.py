@@ -7,11 +7,11 @@ voxels, so the grid and the geometry agree exactly.
 """
 
 import numpy as np
+import oracles
 import pytest
 from test_sampling import centre, rooms, voxel_mesh
 
 import core
-import oracles
 from core.rays import pdf, sampling, visibility
 
 
@@ -83,7 +83,7 @@ def test_through_keeps_the_part_of_the_door_seen_through(thick_door):
     assert through_out.reach_rate(far) > max(0.9, auto_out.reach_rate(far) + 0.2)
 
 
-@pytest.mark.parametrize("subdivide", [None, 1, 4])
+@pytest.mark.parametrize("subdivide", [1, 2, 4])
 def test_through_pdf_integrates_to_one_over_the_sphere(thick_door, subdivide):
     g, res, scene = thick_door
     o = centre(g, 3, 2, 7) + 0.05
