@@ -78,3 +78,20 @@ def test_concave_region_hides_the_door_portal():
     r = rows("ajar_door:back_room_behind_door")
     assert r["portal"]["exit"] <= 0.1
     assert r["portal+visibility"]["rays"] == 0 and "visible" in r["portal+visibility"]["error"]
+
+
+def test_through_sampling_reaches_the_target_room_on_merged_regions():
+    """Issue 12: ajar door back room -> main room >= 0.95 and corridor -> hall >= 0.80 on the
+    default merged regions, rays aimed through what the origin sees through (bench/claims.py
+    --reach: 0.95-1.00 at every open resolution 64-512); 'auto' falls short of the door's goal."""
+    for (scene, origin, target), resolution, goal in ((claims.REACH_CASES[0], 96, 0.95),
+                                                      (claims.REACH_CASES[1], 64, 0.80)):
+        through = claims.target_reach(scene, origin, target, resolution, "through", seeds=(0, 1))
+        assert min(r["box"] for r in through) >= goal, (scene, through)
+    auto = claims.target_reach(*claims.REACH_CASES[0], 96, "auto", seeds=(0, 1))
+    assert max(r["box"] for r in auto) < 0.9                            # measured 0.73-0.85
+
+
+def test_reach_is_measured_only_where_the_narrowest_passage_stays_open():
+    assert claims.open_resolutions("ajar_door", (48, 64, 96, 512)) == [96, 512]   # gap 0.34 m
+    assert claims.open_resolutions("corridor", (32, 64)) == [64]
