@@ -4,7 +4,8 @@
     python bench/regions.py --full          # 64-512; long (an hour on a shared 2-core machine)
     python bench/regions.py --scenes ajar_door --resolutions 128 256 --no-real
 
-For every sample scene (``core.samples`` and ``core.scenes.house``), every resolution that keeps
+For every sample scene (``core.scenes.SAMPLE_NAMES``: the ajar door, the corridor, the church,
+the house, the daylit rooms and the ajar door open to the sky), every resolution that keeps
 the scene's narrowest named passage at least 2 voxels wide, the unmoved scene, sub-voxel shifts
 and a 1 degree turn about z, and three labelings (``forest`` at merge=0: the paper's regions;
 ``merged``: the same at the default merge; ``watershed``: the paper's future-work labeling):
@@ -28,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import math
 import os
 import sys
 import time
@@ -39,10 +39,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
 from core.io import picture  # noqa: E402
-from core.scenes import samples  # noqa: E402
-from core.scenes.house import house  # noqa: E402
-from core.scenes.house import narrowest as house_narrowest  # noqa: E402
-from core.scenes.synthetic import moved_grid
+from core.scenes import SAMPLE_NAMES, sample_scene  # noqa: E402
+from core.scenes.synthetic import moved_grid  # noqa: E402
 
 DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs")
 LABELINGS = ("forest", "merged", "watershed")
@@ -50,22 +48,16 @@ SHIFTS = ((0, 0, 0), (0.5, 0.5, 0.5), (0.25, 0.75, 0.4))
 
 
 def scenes():
-    """{name: SampleScene} of every sample, the house included."""
-    out = {n: samples.sample_scene(n) for n in samples.SAMPLE_NAMES}
-    out["house"] = house()
-    return out
+    """{name: SampleScene} of every sample scene in the registry (``core.scenes.SAMPLE_NAMES``:
+    the lamp-lit samples, the house and the daylit ones)."""
+    return {n: sample_scene(n) for n in SAMPLE_NAMES}
 
 
 def narrowest(scene) -> float:
-    """The narrowest named passage of a scene, metres (from its generator's parameters)."""
-    p = scene.params
-    if scene.name == "ajar_door":
-        return p["door_width"] * math.sin(math.radians(p["door_angle_deg"]))
-    if scene.name == "corridor":
-        return p["exit_width"]
-    if scene.name == "church":
-        return min(p["arch_width"], p["column_spacing"] - p["column"])
-    return house_narrowest(scene)
+    """The narrowest named passage of a scene, metres (its generator's ``narrowest_passage``)."""
+    if not scene.narrowest_passage > 0:
+        raise ValueError(f"sample scene {scene.name!r} declares no narrowest passage")
+    return float(scene.narrowest_passage)
 
 
 def resolutions(scene, candidates):
@@ -81,6 +73,7 @@ def prepare(scene, n, shift=(0, 0, 0), angle=0.0):
     (grid, solid, back) where ``back`` maps world points of the moved scene to the unmoved one."""
     grid, fwd, back = moved_grid(scene, n, shift, angle)
     seeds = np.array([grid.to_voxel(fwd(p)) for p in scene.points.values()], int)
+    seeds = seeds[grid.contains(seeds)]  # a point outside the grid (the daylit "outside"): skipped
     seeds = seeds[~grid.solid[tuple(seeds.T)]]
     return grid, core.keep_reachable(grid.solid, seeds), back
 

@@ -7,10 +7,12 @@ neighbours across portals that are not constrictions.
 
 The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
 
-0. *Pockets of the outside*: with ``border="empty"`` a region that holds a voxel of the grid's
-   border but has no portal (padding air sealed between a wall's outer face and the border) is
-   joined, through the empty world beyond the grid, to the largest region on the border
-   (6-connected through that world, not inside the grid). Level 0.
+0. *The outside*: with ``border="empty"`` the regions that hold a voxel of the grid's border
+   are joined, through the empty world beyond the grid, to the largest of them (6-connected
+   through that world, not inside the grid): the pockets of padding air sealed between a
+   wall's outer face and the border, the slabs of air the border cuts off around a building
+   seen through its windows, a roofless room under the sky. Beyond the grid nothing narrows
+   the way between them, so this is the passage rule below at level 0.
 1. *Passage radius* of a portal: the largest opening found on both sides of one of its faces,
    ``max over faces (x, y) of min(Ω(x), Ω(y))``, the radius of the biggest ball that gets
    through it (:func:`passage_radius`).
@@ -21,7 +23,10 @@ The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
    portals) is under :data:`SHALLOW_DEPTH` times their own root opening, have no room for
    their own largest ball behind their portals: the inside of a doorway in a thick wall, the
    gap between two columns, a window recess, the air over a table. Each joins the neighbour
-   with the lowest level (below), that is, the one it opens onto most widely. Level 0.
+   it opens onto most widely (the most shared faces) and, where it opens as widely onto two
+   (the gap between two columns, as wide towards the nave as towards the aisle), the larger
+   space (the larger root opening): the gap is part of the arcade of the nave, and its voxels
+   on the nave's side stay in the nave. Level 0.
 4. Then neighbours A, B merge in order of ``p / max(rA, rB)``, where p is the passage radius
    of the portal between them and rA, rB their root openings (for a merged node: the largest
    root opening and the largest passage radius of its parts). The step's level is
@@ -178,17 +183,16 @@ class _Tree:
 
 
 def _merge_outside(tree, outside):
-    """Step 0 of the rule: pockets of the world around the scene (regions on the grid's border
-    with no portal, sealed inside the grid between a wall's outer face and the border) join the
-    largest region on the border, to which the empty world beyond the grid joins them. Regions
-    on the border that have portals (the air around a building, a roofless room) are left to
-    the other steps."""
+    """Step 0 of the rule: the regions on the grid's border are one space, the world around
+    the scene, joined beyond the grid by empty space as wide as one likes (a passage radius
+    without bound: level 0). Each joins the largest of them, smallest first: the pockets sealed
+    between a wall's outer face and the border, the slabs of air the border cuts off around a
+    building, a roofless room under the sky."""
     out = [int(a) for a in outside if 0 < int(a) <= tree.n]
-    pockets = [a for a in out if not tree.edges[a]]
-    if len(out) < 2 or not pockets:
+    if len(out) < 2:
         return
     node = largest = max(out, key=lambda a: (tree.vol[a], -a))
-    for a in sorted(set(pockets) - {largest}):
+    for a in sorted(set(out) - {largest}, key=lambda a: (tree.vol[a], a)):
         node = tree.join(node, a, 0.0)
 
 
@@ -208,7 +212,8 @@ def _merge_slivers(tree, limit_of):
 
 
 def _merge_shallow(tree):
-    """Step 3 of the rule: passages and recesses join the neighbour they open most widely onto."""
+    """Step 3 of the rule: passages and recesses join the neighbour they open most widely onto
+    (most shared faces), the larger root opening where two tie."""
     def depth(a):  # mean depth behind the portals, in units of the node's own largest ball
         faces = sum(e[1] for e in tree.edges[a].values())
         return tree.vol[a] / max(faces, 1) / max(tree.r[a], 1)
@@ -216,7 +221,7 @@ def _merge_shallow(tree):
     for a in sorted(tree.alive, key=lambda a: (depth(a), a)):
         if a not in tree.alive or not tree.edges[a] or depth(a) >= SHALLOW_DEPTH:
             continue
-        b = min(tree.edges[a], key=lambda nb: (tree.level(a, nb), -tree.edges[a][nb][1], nb))
+        b = min(tree.edges[a], key=lambda nb: (-tree.edges[a][nb][1], -tree.r[nb], nb))
         tree.join(a, b, 0.0)
 
 

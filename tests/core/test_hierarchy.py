@@ -111,6 +111,34 @@ def test_a_sliver_joins_the_neighbour_it_shares_most_faces_with():
     assert core.cut_hierarchy(tree, 1e-9).tolist() == [0, 1, 1, 2]
 
 
+def test_a_gap_opening_equally_onto_two_spaces_joins_the_larger():
+    """A gap between two columns, as wide towards a tall nave as towards a low aisle: it joins
+    the nave (the larger root opening), so the aisle's region holds none of the nave's voxels."""
+    s = np.ones((20, 27, 18), bool)
+    s[1:19, 1:16, 1:17] = False          # the nave, 16 voxels high
+    s[1:19, 19:26, 1:8] = False          # the aisle, 7 voxels high
+    s[8:11, 16:19, 1:6] = False          # the gap through a wall 3 voxels thick
+    lab = np.ones(s.shape, np.int32)
+    lab[:, 16:19] = 2
+    lab[:, 19:] = 3
+    tree = _tree(s, lab)
+    cut = core.cut_hierarchy(tree, core.DEFAULT_MERGE)
+    assert cut[2] == cut[1] != cut[3]
+    assert core.cut_hierarchy(tree, 0).tolist() == [0, 1, 2, 3]
+
+
+def test_the_spaces_on_the_grid_border_are_one_outside():
+    """border="empty": the air above and below a floor spanning the grid, joined inside it by a
+    small hole only, is one space beyond the grid (level 0); with border="solid" the hole is a
+    door between two rooms."""
+    s = np.zeros((16, 16, 20), bool)
+    s[:, :, 9:11] = True
+    s[7:9, 7:9, 9:11] = False            # a hole 2 x 2 voxels through the floor
+    assert core.analyze(s).stats["regions"] == 1
+    assert core.analyze(s, merge=0).stats["regions"] >= 2
+    assert core.analyze(s, border="solid").stats["regions"] == 2
+
+
 def test_merge_zero_is_the_paper_and_levels_nest():
     for kind, solid in grids.cases(300, seed=121):
         if not solid.any():
@@ -159,15 +187,11 @@ def test_merged_regions_are_6_connected_and_merge_one_joins_each_space():
             for r in np.unique(world_lab[world_lab > 0]):
                 assert oracles.is_6_connected(world_lab == r), (kind, t, r)
         spaces = oracles.components(~solid, np.zeros(solid.shape, np.int8))
-        # merge=1: one region per connected space, except that pockets on the border (paper
-        # regions there with no portal) join the largest border region through the world
-        paper = core.analyze(solid, merge=0)
-        border = np.setdiff1d(np.unique(np.concatenate([np.take(paper.labels, i, a).ravel()
-                                                        for a in range(3) for i in (0, -1)])), [0])
-        pockets = {int(r) for r in border if not paper.regions[r - 1].neighbours}
-        largest = max(border, key=lambda r: (paper.regions[r - 1].voxel_count, -r)) if len(border) else None
-        absorbed = len(pockets - {largest}) if len(border) >= 2 else 0
-        assert int(lab.max()) == int(spaces.max()) - absorbed, kind
+        # merge=1: one region per connected space, except that the spaces on the grid's border
+        # are one, the world around the scene, joined beyond the grid
+        on_border = np.setdiff1d(np.unique(np.concatenate([np.take(spaces, i, a).ravel()
+                                                           for a in range(3) for i in (0, -1)])), [0])
+        assert int(lab.max()) == int(spaces.max()) - max(len(on_border) - 1, 0), kind
 
 
 def test_merge_regions_equals_analyze_at_that_level():
