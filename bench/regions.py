@@ -121,15 +121,18 @@ def score(labels, distance, space, nspaces) -> dict:
                 separated=float(sep), dust=float(dust), regions=nreg)
 
 
-def labelings(solid, merge):
-    """{labeling name: analysis result} for the three labelings, sharing one analysis."""
+def labelings(solid, merge, which=LABELINGS):
+    """{labeling name: analysis result} for the labelings ``which``, sharing one analysis."""
     base = core.analyze(solid, merge=0)
-    ws = core.analyze(solid, merge=0, labeling="watershed")
-    return {"forest": base, "merged": core.merge_regions(base, merge), "watershed": ws}
+    out = {"forest": base, "merged": core.merge_regions(base, merge)}
+    if "watershed" in which:
+        out["watershed"] = core.analyze(solid, merge=0, labeling="watershed")
+    return {k: out[k] for k in which}
 
 
-def run_samples(res_list, shifts, angles, merge, only=None, done=None):
-    """Score every labeling of every scene, resolution and move; ``done(rows)`` after each scene."""
+def run_samples(res_list, shifts, angles, merge, only=None, done=None, which=LABELINGS):
+    """Score the labelings ``which`` of every scene, resolution and move; ``done(rows)`` after
+    each scene."""
     rows = []
     for name, scene in scenes().items():
         if only and name not in only:
@@ -139,13 +142,15 @@ def run_samples(res_list, shifts, angles, merge, only=None, done=None):
                 t = time.perf_counter()
                 grid, solid, back = prepare(scene, n, move[1], move[2])
                 space, names = space_of(scene, grid, back)
-                for lab, res in labelings(solid, merge).items():
+                counts = {}
+                for lab, res in labelings(solid, merge, which).items():
                     row = dict(scene=name, resolution=n, shape="x".join(map(str, grid.shape)),
                                move=f"{move[0]} {move[1]}" if move[0] == "shift" else f"turn {move[2]}",
                                labeling=lab, **score(res.labels, res.distance, space, len(names)))
                     rows.append(row)
-                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s, merged "
-                      f"{rows[-2]['regions']} regions, paper {rows[-3]['regions']}", flush=True)
+                    counts[lab] = row["regions"]
+                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s, regions {counts}",
+                      flush=True)
         if done:
             done(rows)
     return rows
@@ -274,6 +279,7 @@ labeling exactly.
 
 
 def write(rows, merges, real, args, seconds):
+    rows = sorted(rows, key=lambda r: (r["scene"], r["resolution"], r["move"], LABELINGS.index(r["labeling"])))
     with open(os.path.join(DOCS, "regions.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
@@ -327,18 +333,23 @@ def main(argv=None):
                     help="merge values to compare (empty: skip)")
     ap.add_argument("--no-real", action="store_true", help="skip Sponza and OpenArena")
     ap.add_argument("--reuse", action="store_true",
-                    help="read the sample scenes' rows from docs/regions.csv instead of computing them")
+                    help="read the sample scenes' rows from docs/regions.csv instead of computing them; "
+                         "with --scenes or --labelings, compute those and read the others")
+    ap.add_argument("--labelings", nargs="+", choices=LABELINGS, help="labelings to compute (default: all)")
     args = ap.parse_args(argv)
     t = time.perf_counter()
     full = (64, 96, 128, 192, 256, 384, 512)
     res_list = args.resolutions or (full if args.full else (64, 96, 128, 192))
     shifts, angles = SHIFTS[:2], (1.0,)
     given = argv if argv is not None else sys.argv[1:]
-    if args.reuse:
-        rows = read_rows(os.path.join(DOCS, "regions.csv"))
+    which = tuple(args.labelings or LABELINGS)
+    old = read_rows(os.path.join(DOCS, "regions.csv")) if args.reuse else []
+    if args.reuse and not (args.scenes or args.labelings):
+        rows = old
     else:
-        rows = run_samples(res_list, shifts, angles, args.merge, args.scenes,
-                           done=lambda r: write(r, [], [], given, time.perf_counter() - t))
+        kept = [r for r in old if (args.scenes and r["scene"] not in args.scenes) or r["labeling"] not in which]
+        rows = kept + run_samples(res_list, shifts, angles, args.merge, args.scenes, which=which,
+                                  done=lambda r: write(kept + r, [], [], given, time.perf_counter() - t))
     merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
                         args.scenes) if args.merges else []
     real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
