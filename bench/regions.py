@@ -262,14 +262,18 @@ def markdown(rows, cols):
 
 
 RULE = """
-## The rule (core/hierarchy.py)
+## The rule (core/analysis/hierarchy.py)
 
 The leaves are the paper's regions (Definition 9 with the connectivity rule). Steps, each a
-merge of two nodes of the tree at a level in [0, 1): (1) slivers, regions under 0.2 % of the
-empty volume of their connected space, join the neighbour they share the most faces with;
-(2) shallow regions, whose volume over portal area is under their own root opening (a
-doorway inside a wall, the gap between two columns, a window recess, the air over a table),
-join the neighbour they open onto most widely; both at level 0; (3) then neighbours merge in
+merge of two nodes of the tree at a level in [0, 1): (0) with `border="empty"`, the regions on
+the grid's border join the largest of them: beyond the grid nothing narrows the way between
+them (pockets of padding air, the slabs of air the border cuts off around a building seen
+through its windows, a roofless room); (1) slivers, regions under 0.2 % of the empty volume of
+their connected space, join the neighbour they share the most faces with; (2) shallow regions,
+whose volume over portal area is under their own root opening (a doorway inside a wall, the
+gap between two columns, a window recess, the air over a table), join the neighbour they open
+onto most widely (most shared faces; where two tie, the larger root opening: the gap between
+two columns joins the nave, not the aisle); steps 0-2 at level 0; (3) then neighbours merge in
 order of ``1 - p / max(rA, rB)``, p the portal's passage radius (the largest opening found on
 both sides of one of its faces), rA and rB the root openings. ``merge=t`` applies the steps
 of level below t: two regions merge when the biggest ball passing between them is more than
