@@ -121,13 +121,11 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
         area-weighted (Fig. 7).
     visibility : bool, "auto" or "through"
         Portal strategy: sample only portal faces whose centre is visible from the origin
-        (through empty voxels, or against ``scene`` triangles when given); ``True`` refuses
-        where none is, ``"auto"`` then samples them all (and warns, below). ``"through"``
-        samples uniformly on the parts of the faces whose centre ray stays clear up to the
-        face and ``beyond`` passage diameters past it (the rays clear the passage, not only its
-        near side): faces on the edge of what is seen are split into ``subdivide x subdivide``
-        squares, each kept by its own centre ray; where nothing is kept, it does what
-        ``"auto"`` does.
+        (through empty voxels, or against ``scene`` triangles); ``True`` refuses where none is,
+        ``"auto"`` then samples them all (and warns, below). ``"through"``: the parts of the
+        faces whose centre ray stays clear ``beyond`` passage diameters past them, split into
+        ``subdivide``-squared squares on the edge of what is kept
+        (:func:`core.rays.visibility.through_squares`); where none, as ``"auto"``.
     seed : int, numpy Generator or None.
     weight : {"area", "solid_angle"}
         How a portal is chosen: by area, or by its approximate solid angle from the origin
@@ -142,11 +140,8 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     route_by : {"length", "portals"}, with ``target``: shortest by world length (origin ->
         portal centroids -> target; every first portal within 15% of the shortest is kept), or by
         the number of portals crossed (every first hop of a fewest-portals route).
-    subdivide : int >= 1, with ``visibility="through"``: squares per side of a face on the edge
-        of what is seen through (faces inside it are kept whole, faces outside dropped).
-    beyond : float >= 0, with ``visibility="through"``: how far past a face its squares' centre
-        rays must stay clear, in diameters of the portal's passage (``2 * passage_radius``
-        voxels, at least 2 voxels).
+    subdivide, beyond : with ``visibility="through"``: squares per face side (int >= 1), and the
+        clearance past a face in diameters of its portal's passage (float >= 0).
 
     Returns
     -------
@@ -164,32 +159,32 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     is the sum, over every sampled face the ray crosses, of P / A * r^2 / |cos theta|. With
     ``visibility="through"`` the same holds with the kept squares for faces.
     """
-    _check_options(strategy, weight, route_by, hemisphere)
-    _check_visibility(visibility, subdivide, beyond)
-    n = int(n)
-    if n < 0:
-        raise ValueError(f"n must be a non-negative number of rays; got {n}")
+    n = _check_options(n, strategy, weight, route_by, hemisphere, visibility, subdivide, beyond)
     rng = np.random.default_rng(seed)
     o = np.asarray(origin, np.float64).reshape(-1)
-    probe = o
-    if normal is not None and result.labels[result.grid.voxel_of(o)] == 0:
-        probe = o + _frame(normal)[2] * 0.5 * result.voxel_size  # a surface point: just off the surface
-    region = result.region_at(probe)
+    region = _origin_region(result, o, normal)
     if strategy == "local":
         if portal is not None or target is not None or visibility:
             raise ValueError("portal=, target= and visibility= apply to strategy='portal' only")
         d, pdf = _local(rng, n, normal, hemisphere)
         return Rays(np.broadcast_to(o, (n, 3)).copy(), d, pdf, np.full(n, -1, np.int64),
                     np.full((n, 3), np.nan), region, strategy, np.ones(n, bool))
-    chosen = choose_portals(result, o, region, portal, target, hop, route_by)
-    faces = _portal_faces(result, chosen)
+    faces = _portal_faces(result, choose_portals(result, o, region, portal, target, hop, route_by))
     if visibility == "through":
         squares = through_squares(result, o, faces, scene, int(subdivide), float(beyond))
         if len(squares[0]):
-            return _portal_rays(result, o, region, squares, np.ones(len(squares[0]), bool), n, rng, weight)
+            faces = squares
+            visibility = False  # every kept square is sampled
     keep = (_visible_faces(result, o, faces, scene, required=visibility is True) if visibility
             else np.ones(len(faces[0]), bool))
     return _portal_rays(result, o, region, faces, keep, n, rng, weight)
+
+
+def _origin_region(result, o, normal):
+    """The region of the origin; a surface point (with ``normal``) is probed just off the surface."""
+    if normal is not None and result.labels[result.grid.voxel_of(o)] == 0:
+        return result.region_at(o + _frame(normal)[2] * 0.5 * result.voxel_size)
+    return result.region_at(o)
 
 
 def _check_visibility(visibility, subdivide, beyond):
@@ -201,11 +196,16 @@ def _check_visibility(visibility, subdivide, beyond):
         raise ValueError(f"beyond must be a length of 0 or more passage diameters; got {beyond!r}")
 
 
-def _check_options(strategy, weight, route_by, hemisphere):
+def _check_options(n, strategy, weight, route_by, hemisphere, visibility, subdivide, beyond):
+    """The number of rays as an int, or a clear ValueError for any bad option."""
     for name, value, allowed in (("strategy", strategy, STRATEGIES), ("weight", weight, WEIGHTS),
                                  ("route_by", route_by, ROUTES), ("hemisphere", hemisphere, HEMISPHERES)):
         if value not in allowed:
             raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
+    _check_visibility(visibility, subdivide, beyond)
+    if int(n) < 0:
+        raise ValueError(f"n must be a non-negative number of rays; got {n}")
+    return int(n)
 
 
 def choose_portals(result, origin, region, portal=None, target=None, hop=1, route_by="length") -> np.ndarray:
