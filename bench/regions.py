@@ -282,9 +282,9 @@ labeling exactly.
 """
 
 
-def write(rows, merges, real, args, seconds):
+def write(rows, merges, real, args, seconds, out=DOCS):
     rows = sorted(rows, key=lambda r: (r["scene"], r["resolution"], r["move"], LABELINGS.index(r["labeling"])))
-    with open(os.path.join(DOCS, "regions.csv"), "w", newline="") as fh:
+    with open(os.path.join(out, "regions.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
@@ -312,7 +312,7 @@ def write(rows, merges, real, args, seconds):
         for name in sorted({r["scene"] for r in real}):
             parts.append(" ".join(f"![{name}, {lab}](regions_{name}_{lab}.png)" for lab in LABELINGS) + "\n")
     parts.append(RULE)
-    with open(os.path.join(DOCS, "regions.md"), "w") as fh:
+    with open(os.path.join(out, "regions.md"), "w") as fh:
         fh.write("\n".join(parts))
 
 
@@ -337,9 +337,10 @@ def main(argv=None):
                     help="merge values to compare (empty: skip)")
     ap.add_argument("--no-real", action="store_true", help="skip Sponza and OpenArena")
     ap.add_argument("--reuse", action="store_true",
-                    help="read the sample scenes' rows from docs/regions.csv instead of computing them; "
+                    help="read the sample scenes' rows from OUT/regions.csv instead of computing them; "
                          "with --scenes or --labelings, compute those and read the others")
     ap.add_argument("--labelings", nargs="+", choices=LABELINGS, help="labelings to compute (default: all)")
+    ap.add_argument("--out", default=DOCS, help="folder for regions.csv and regions.md (default: docs)")
     args = ap.parse_args(argv)
     t = time.perf_counter()
     full = (64, 96, 128, 192, 256, 384, 512)
@@ -347,17 +348,17 @@ def main(argv=None):
     shifts, angles = SHIFTS[:2], (1.0,)
     given = argv if argv is not None else sys.argv[1:]
     which = tuple(args.labelings or LABELINGS)
-    old = read_rows(os.path.join(DOCS, "regions.csv")) if args.reuse else []
+    old = read_rows(os.path.join(args.out, "regions.csv")) if args.reuse else []
     if args.reuse and not (args.scenes or args.labelings):
         rows = old
     else:
         kept = [r for r in old if (args.scenes and r["scene"] not in args.scenes) or r["labeling"] not in which]
         rows = kept + run_samples(res_list, shifts, angles, args.merge, args.scenes, which=which,
-                                  done=lambda r: write(kept + r, [], [], given, time.perf_counter() - t))
+                                  done=lambda r: write(kept + r, [], [], given, time.perf_counter() - t, args.out))
     merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
                         args.scenes) if args.merges else []
     real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
-    write(rows, merges, real, given, time.perf_counter() - t)
+    write(rows, merges, real, given, time.perf_counter() - t, args.out)
     print(markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
                                    "separated", "dust", "regions")))
 

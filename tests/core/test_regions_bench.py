@@ -35,3 +35,28 @@ def test_dust_is_the_volume_in_regions_under_a_thousandth():
     lab[0, 0, :30] = 2  # 30 voxels of 64,000: under 0.1 %
     s = regions.score(lab, np.full(space.shape, 3), space, 1)
     assert s["dust"] == 30 / 64000 and s["regions"] == 2
+
+
+def test_every_sample_scene_is_scored_and_declares_its_named_spaces():
+    from core.scenes import SAMPLE_NAMES
+    scenes = regions.scenes()
+    assert set(scenes) == set(SAMPLE_NAMES) >= {"daylit", "ajar_door_to_sky", "house"}
+    for name, scene in scenes.items():
+        assert len(scene.areas) >= 2, name
+        assert regions.narrowest(scene) == scene.narrowest_passage > 0, name
+        assert regions.resolutions(scene, (64, 96, 128, 192, 256, 384, 512)), name
+
+
+def test_the_daylit_rooms_and_the_outside_are_the_merged_regions():
+    """The sky-lit sample: its two rooms are complete and pure, and the air the grid's border
+    cuts around the building is one region (the outside), not a slab per side."""
+    import core
+    scene = regions.scenes()["daylit"]
+    grid, solid, back = regions.prepare(scene, 96)
+    space, names = regions.space_of(scene, grid, back)
+    res = core.analyze(solid)
+    s = regions.score(res.labels, res.distance, space, len(names))
+    assert s["completeness"] >= 0.95 and s["purity"] >= 0.95 and s["dust"] <= 0.01
+    assert s["regions"] <= 4                        # outside, main room, back room (under the table)
+    border = np.unique(np.concatenate([np.take(res.labels, i, a).ravel() for a in range(3) for i in (0, -1)]))
+    assert len(np.setdiff1d(border, [0])) == 1
