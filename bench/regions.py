@@ -279,6 +279,9 @@ both sides of one of its faces), rA and rB the root openings. ``merge=t`` applie
 of level below t: two regions merge when the biggest ball passing between them is more than
 (1 - t) times as wide as the biggest ball of the larger one. ``merge=0`` is the paper's
 labeling exactly.
+
+Rays through the portals of these merged regions toward a target room (`python bench/claims.py
+--reach`, `visibility="through"`): docs/sampling.md.
 """
 
 

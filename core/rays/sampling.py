@@ -123,9 +123,9 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
         Portal strategy: sample only portal faces whose centre is visible from the origin
         (through empty voxels, or against ``scene`` triangles); ``True`` refuses where none is,
         ``"auto"`` then samples them all (and warns, below). ``"through"``: the parts of the
-        faces whose centre ray stays clear ``beyond`` passage diameters past them, split into
-        ``subdivide``-squared squares on the edge of what is kept
-        (:func:`core.rays.visibility.through_squares`); where none, as ``"auto"``.
+        faces whose centre ray stays clear ``beyond`` passage diameters past them (else a half,
+        a quarter of that), split into ``subdivide``-squared squares on the edge of what is
+        kept (:func:`core.rays.visibility.through_squares`); where none, as ``"auto"``.
     seed : int, numpy Generator or None.
     weight : {"area", "solid_angle"}
         How a portal is chosen: by area, or by its approximate solid angle from the origin
@@ -171,10 +171,11 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
                     np.full((n, 3), np.nan), region, strategy, np.ones(n, bool))
     faces = _portal_faces(result, choose_portals(result, o, region, portal, target, hop, route_by))
     if visibility == "through":
-        squares = through_squares(result, o, faces, scene, int(subdivide), float(beyond))
-        if len(squares[0]):
-            faces = squares
-            visibility = False  # every kept square is sampled
+        for b in (beyond, beyond / 2, beyond / 4):  # a short room beyond the passage: ask less
+            squares = through_squares(result, o, faces, scene, int(subdivide), float(b))
+            if len(squares[0]):
+                faces, visibility = squares, False  # every kept square is sampled
+                break
     keep = (_visible_faces(result, o, faces, scene, required=visibility is True) if visibility
             else np.ones(len(faces[0]), bool))
     return _portal_rays(result, o, region, faces, keep, n, rng, weight)
