@@ -81,6 +81,9 @@ def test_through_keeps_the_part_of_the_door_seen_through(thick_door):
     through_out, auto_out = (core.trace_outcomes(res, scene, r) for r in (rays, auto))
     far = res.region_at(centre(g, 18, 4, 4))
     assert through_out.reach_rate(far) > max(0.9, auto_out.reach_rate(far) + 0.2)
+    voxels = core.sample_rays(res, o, 400, strategy="portal", visibility="through", subdivide=4,
+                              beyond=1.0, seed=1)                # no triangles: the voxel walk
+    assert core.trace_outcomes(res, scene, voxels).reach_rate(far) > 0.9
 
 
 @pytest.mark.parametrize("subdivide", [1, 2, 4])
