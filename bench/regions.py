@@ -4,7 +4,8 @@
     python bench/regions.py --full          # 64-512; long (an hour on a shared 2-core machine)
     python bench/regions.py --scenes ajar_door --resolutions 128 256 --no-real
 
-For every sample scene (``core.samples`` and ``core.scenes.house``), every resolution that keeps
+For every sample scene (``core.scenes.SAMPLE_NAMES``: the ajar door, the corridor, the church,
+the house, the daylit rooms and the ajar door open to the sky), every resolution that keeps
 the scene's narrowest named passage at least 2 voxels wide, the unmoved scene, sub-voxel shifts
 and a 1 degree turn about z, and three labelings (``forest`` at merge=0: the paper's regions;
 ``merged``: the same at the default merge; ``watershed``: the paper's future-work labeling):
@@ -28,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import math
 import os
 import sys
 import time
@@ -39,10 +39,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
 from core.io import picture  # noqa: E402
-from core.scenes import samples  # noqa: E402
-from core.scenes.house import house  # noqa: E402
-from core.scenes.house import narrowest as house_narrowest  # noqa: E402
-from core.scenes.synthetic import moved_grid
+from core.scenes import SAMPLE_NAMES, sample_scene  # noqa: E402
+from core.scenes.synthetic import moved_grid  # noqa: E402
 
 DOCS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs")
 LABELINGS = ("forest", "merged", "watershed")
@@ -50,22 +48,16 @@ SHIFTS = ((0, 0, 0), (0.5, 0.5, 0.5), (0.25, 0.75, 0.4))
 
 
 def scenes():
-    """{name: SampleScene} of every sample, the house included."""
-    out = {n: samples.sample_scene(n) for n in samples.SAMPLE_NAMES}
-    out["house"] = house()
-    return out
+    """{name: SampleScene} of every sample scene in the registry (``core.scenes.SAMPLE_NAMES``:
+    the lamp-lit samples, the house and the daylit ones)."""
+    return {n: sample_scene(n) for n in SAMPLE_NAMES}
 
 
 def narrowest(scene) -> float:
-    """The narrowest named passage of a scene, metres (from its generator's parameters)."""
-    p = scene.params
-    if scene.name == "ajar_door":
-        return p["door_width"] * math.sin(math.radians(p["door_angle_deg"]))
-    if scene.name == "corridor":
-        return p["exit_width"]
-    if scene.name == "church":
-        return min(p["arch_width"], p["column_spacing"] - p["column"])
-    return house_narrowest(scene)
+    """The narrowest named passage of a scene, metres (its generator's ``narrowest_passage``)."""
+    if not scene.narrowest_passage > 0:
+        raise ValueError(f"sample scene {scene.name!r} declares no narrowest passage")
+    return float(scene.narrowest_passage)
 
 
 def resolutions(scene, candidates):
@@ -81,6 +73,7 @@ def prepare(scene, n, shift=(0, 0, 0), angle=0.0):
     (grid, solid, back) where ``back`` maps world points of the moved scene to the unmoved one."""
     grid, fwd, back = moved_grid(scene, n, shift, angle)
     seeds = np.array([grid.to_voxel(fwd(p)) for p in scene.points.values()], int)
+    seeds = seeds[grid.contains(seeds)]  # a point outside the grid (the daylit "outside"): skipped
     seeds = seeds[~grid.solid[tuple(seeds.T)]]
     return grid, core.keep_reachable(grid.solid, seeds), back
 
@@ -128,15 +121,18 @@ def score(labels, distance, space, nspaces) -> dict:
                 separated=float(sep), dust=float(dust), regions=nreg)
 
 
-def labelings(solid, merge):
-    """{labeling name: analysis result} for the three labelings, sharing one analysis."""
+def labelings(solid, merge, which=LABELINGS):
+    """{labeling name: analysis result} for the labelings ``which``, sharing one analysis."""
     base = core.analyze(solid, merge=0)
-    ws = core.analyze(solid, merge=0, labeling="watershed")
-    return {"forest": base, "merged": core.merge_regions(base, merge), "watershed": ws}
+    out = {"forest": base, "merged": core.merge_regions(base, merge)}
+    if "watershed" in which:
+        out["watershed"] = core.analyze(solid, merge=0, labeling="watershed")
+    return {k: out[k] for k in which}
 
 
-def run_samples(res_list, shifts, angles, merge, only=None, done=None):
-    """Score every labeling of every scene, resolution and move; ``done(rows)`` after each scene."""
+def run_samples(res_list, shifts, angles, merge, only=None, done=None, which=LABELINGS):
+    """Score the labelings ``which`` of every scene, resolution and move; ``done(rows)`` after
+    each scene."""
     rows = []
     for name, scene in scenes().items():
         if only and name not in only:
@@ -146,13 +142,15 @@ def run_samples(res_list, shifts, angles, merge, only=None, done=None):
                 t = time.perf_counter()
                 grid, solid, back = prepare(scene, n, move[1], move[2])
                 space, names = space_of(scene, grid, back)
-                for lab, res in labelings(solid, merge).items():
+                counts = {}
+                for lab, res in labelings(solid, merge, which).items():
                     row = dict(scene=name, resolution=n, shape="x".join(map(str, grid.shape)),
                                move=f"{move[0]} {move[1]}" if move[0] == "shift" else f"turn {move[2]}",
                                labeling=lab, **score(res.labels, res.distance, space, len(names)))
                     rows.append(row)
-                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s, merged "
-                      f"{rows[-2]['regions']} regions, paper {rows[-3]['regions']}", flush=True)
+                    counts[lab] = row["regions"]
+                print(f"{name} {n} {rows[-1]['move']}: {time.perf_counter() - t:.1f} s, regions {counts}",
+                      flush=True)
         if done:
             done(rows)
     return rows
@@ -264,24 +262,32 @@ def markdown(rows, cols):
 
 
 RULE = """
-## The rule (core/hierarchy.py)
+## The rule (core/analysis/hierarchy.py)
 
 The leaves are the paper's regions (Definition 9 with the connectivity rule). Steps, each a
-merge of two nodes of the tree at a level in [0, 1): (1) slivers, regions under 0.2 % of the
-empty volume of their connected space, join the neighbour they share the most faces with;
-(2) shallow regions, whose volume over portal area is under their own root opening (a
-doorway inside a wall, the gap between two columns, a window recess, the air over a table),
-join the neighbour they open onto most widely; both at level 0; (3) then neighbours merge in
+merge of two nodes of the tree at a level in [0, 1): (0) with `border="empty"`, the regions on
+the grid's border join the largest of them: beyond the grid nothing narrows the way between
+them (pockets of padding air, the slabs of air the border cuts off around a building seen
+through its windows, a roofless room); (1) slivers, regions under 0.2 % of the empty volume of
+their connected space, join the neighbour they share the most faces with; (2) shallow regions,
+whose volume over portal area is under their own root opening (a doorway inside a wall, the
+gap between two columns, a window recess, the air over a table), join the neighbour they open
+onto most widely (most shared faces; where two tie, the larger root opening: the gap between
+two columns joins the nave, not the aisle); steps 0-2 at level 0; (3) then neighbours merge in
 order of ``1 - p / max(rA, rB)``, p the portal's passage radius (the largest opening found on
 both sides of one of its faces), rA and rB the root openings. ``merge=t`` applies the steps
 of level below t: two regions merge when the biggest ball passing between them is more than
 (1 - t) times as wide as the biggest ball of the larger one. ``merge=0`` is the paper's
 labeling exactly.
+
+Rays through the portals of these merged regions toward a target room (`python bench/claims.py
+--reach`, `visibility="through"`): docs/sampling.md.
 """
 
 
-def write(rows, merges, real, args, seconds):
-    with open(os.path.join(DOCS, "regions.csv"), "w", newline="") as fh:
+def write(rows, merges, real, args, seconds, out=DOCS):
+    rows = sorted(rows, key=lambda r: (r["scene"], r["resolution"], r["move"], LABELINGS.index(r["labeling"])))
+    with open(os.path.join(out, "regions.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
@@ -309,7 +315,7 @@ def write(rows, merges, real, args, seconds):
         for name in sorted({r["scene"] for r in real}):
             parts.append(" ".join(f"![{name}, {lab}](regions_{name}_{lab}.png)" for lab in LABELINGS) + "\n")
     parts.append(RULE)
-    with open(os.path.join(DOCS, "regions.md"), "w") as fh:
+    with open(os.path.join(out, "regions.md"), "w") as fh:
         fh.write("\n".join(parts))
 
 
@@ -334,22 +340,28 @@ def main(argv=None):
                     help="merge values to compare (empty: skip)")
     ap.add_argument("--no-real", action="store_true", help="skip Sponza and OpenArena")
     ap.add_argument("--reuse", action="store_true",
-                    help="read the sample scenes' rows from docs/regions.csv instead of computing them")
+                    help="read the sample scenes' rows from OUT/regions.csv instead of computing them; "
+                         "with --scenes or --labelings, compute those and read the others")
+    ap.add_argument("--labelings", nargs="+", choices=LABELINGS, help="labelings to compute (default: all)")
+    ap.add_argument("--out", default=DOCS, help="folder for regions.csv and regions.md (default: docs)")
     args = ap.parse_args(argv)
     t = time.perf_counter()
     full = (64, 96, 128, 192, 256, 384, 512)
     res_list = args.resolutions or (full if args.full else (64, 96, 128, 192))
     shifts, angles = SHIFTS[:2], (1.0,)
     given = argv if argv is not None else sys.argv[1:]
-    if args.reuse:
-        rows = read_rows(os.path.join(DOCS, "regions.csv"))
+    which = tuple(args.labelings or LABELINGS)
+    old = read_rows(os.path.join(args.out, "regions.csv")) if args.reuse else []
+    if args.reuse and not (args.scenes or args.labelings):
+        rows = old
     else:
-        rows = run_samples(res_list, shifts, angles, args.merge, args.scenes,
-                           done=lambda r: write(r, [], [], given, time.perf_counter() - t))
+        kept = [r for r in old if (args.scenes and r["scene"] not in args.scenes) or r["labeling"] not in which]
+        rows = kept + run_samples(res_list, shifts, angles, args.merge, args.scenes, which=which,
+                                  done=lambda r: write(kept + r, [], [], given, time.perf_counter() - t, args.out))
     merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
                         args.scenes) if args.merges else []
     real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
-    write(rows, merges, real, given, time.perf_counter() - t)
+    write(rows, merges, real, given, time.perf_counter() - t, args.out)
     print(markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
                                    "separated", "dust", "regions")))
 
