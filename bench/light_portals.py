@@ -1,22 +1,26 @@
 """Cycles light portals made from the openings, measured at equal samples and at equal time.
 
-    .venv/bin/python bench/light_portals.py [--quick] [--repeats 2] [--out docs]
-    .venv/bin/python bench/light_portals_chart.py                # the charts (matplotlib; make bench installs it)
+    .venv/bin/python bench/light_portals.py [--full] [--out docs]      # about 5 minutes; --full: the long curves
+    .venv/bin/python bench/light_portals_chart.py                     # the charts (matplotlib; make bench installs it)
 
-Scenes (``core.sample_daylit``): the daylit interior (three windows, an open door, a back room
-behind a door ajar) under a uniform white sky and under a Sky Texture, and the Ajar Door with a
-window in the back room. Variants: no portals, the product's light portals
-(``openportals_addon.light_portals.make_light_portals``), and hand-placed portals from the
-generator's exact rectangles. Cycles CPU, one thread, fixed seeds, denoising and adaptive
-sampling off, 96 x 72 pixels. RMSE is against a long reference render (1024 samples, hand portals, two
-threads). Writes ``docs/light_portals.csv``, ``docs/light_portals_renders.png`` and
-``docs/light_portals_refusals.json``.
+Scenes (``core.scenes.daylit``): the daylit interior (three windows, an open door, a back room
+behind a door ajar) under a uniform white sky, a Sky Texture and an HDRI-like environment image,
+and the Ajar Door with a window in the back room under the uniform sky. Variants: no portals, the
+product's light portals (``openportals_addon.light_portals.find_openings``, built as
+``make_light_portals`` builds them), and hand-placed portals from the generator's exact rectangles.
+Cycles CPU, one thread per render, fixed seeds, denoising and adaptive sampling off, the scene's
+settings otherwise Blender's defaults (world sampling Automatic, light tree on) for every variant,
+96 x 72 pixels. The no-portal variant also renders 4x the largest sample count, so that its curve
+spans the portal renders' times. RMSE is against a reference (hand portals, two halves of
+different seeds) with the reference's own noise taken out: RMSE^2 - var(reference), var from the
+halves. Writes ``docs/light_portals.csv``, ``light_portals_summary.json`` and ``light_portals_renders.png``.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import importlib
 import json
 import os
 import sys
@@ -28,23 +32,33 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from openportals.openportals_addon import light_portals as LP  # noqa: E402
-
 from bench import light_portals_scene as S  # noqa: E402  (loads the extension as the package openportals)
 from core.io import picture  # noqa: E402
 from core.scenes import daylit as sd  # noqa: E402
 from core.scenes import samples  # noqa: E402
 
-CASES = (("daylit", "uniform"), ("daylit", "sky"), ("ajar_door_to_sky", "uniform"))
+LP = importlib.import_module("openportals.openportals_addon.light_portals")  # the installed extension's
+
+CASES = (("daylit", "uniform"), ("daylit", "sky"), ("daylit", "hdri"), ("ajar_door_to_sky", "uniform"))
 VARIANTS = ("none", "product", "hand")
-SAMPLES = (4, 8, 16, 32, 64, 128)
+RUNS = {"default": dict(samples=(4, 16, 64), repeats=2, reference=512),
+        "full": dict(samples=(4, 8, 16, 32, 64, 128, 256), repeats=3, reference=2048)}
+COLUMNS = ["scene", "world", "repeat", "variant", "samples", "seconds", "cpu_seconds", "rmse", "rmse_raw"]
 
 
 def hand_rectangles(sample):
     return [sd.passage_rectangle(sample, n) for n in sd.EXTERIOR[sample.name]]
 
 
-def run_case(name, world, args, writer):
+def reference(scene, rects, n):
+    """The mean of two half references (seeds 1000, 1001) and the variance of its noise per value."""
+    LP.build_light_portals(scene, rects)
+    a, _, _ = S.render(scene, n // 2, seed=1000)
+    b, _, _ = S.render(scene, n // 2, seed=1001)
+    return (a + b) / 2, float(np.mean((a - b) ** 2)) / 4
+
+
+def run_case(name, world, run, writer):
     """Reference, then every sample count with the three variants in turn (load drift hits all)."""
     sample = sd.daylit_scene(name)
     scene = S.build(sample, world=world)
@@ -52,41 +66,75 @@ def run_case(name, world, args, writer):
     t = time.perf_counter()
     found, _ = LP.find_openings(bpy.context, scene)
     info = {"find_seconds": round(time.perf_counter() - t, 3), "openings": len(found.exterior),
-            "expected": len(sd.EXTERIOR[name]), "interior_openings": len(found.interior)}
+            "expected": len(sd.EXTERIOR[name]), "interior_openings": len(found.interior),
+            "load_before": os.getloadavg()[0]}
     rects = {"none": [], "product": list(found.exterior), "hand": hand_rectangles(sample)}
-    LP.build_light_portals(scene, rects["hand"])
-    ref, ref_s, _ = S.render(scene, args.reference, threads=2, seed=1000)
-    print(f"{name}/{world}: reference {args.reference} samples in {ref_s:.1f} s; {info}", flush=True)
+    t = time.perf_counter()
+    ref, ref_var = reference(scene, rects["hand"], run["reference"])
+    info["reference_rmse"] = round(float(np.sqrt(ref_var)), 6)
+    print(f"{name}/{world}: reference {run['reference']} samples in {time.perf_counter() - t:.1f} s; {info}",
+          flush=True)
     shots = {"reference": ref}
-    for rep in range(args.repeats):
-        for n in args.samples:
-            for variant in VARIANTS:
+    top = max(run["samples"])
+    for rep in range(run["repeats"]):
+        for n in run["samples"] + (4 * top,):
+            for variant in VARIANTS if n <= top else ("none",):
                 LP.remove_light_portals()
                 if rects[variant]:
                     LP.build_light_portals(scene, rects[variant])
                 img, sec, cpu = S.render(scene, n, seed=rep)
-                err = S.rmse(img, ref)
-                writer.writerow([name, world, rep, variant, n, f"{sec:.3f}", f"{cpu:.3f}", f"{err:.5f}"])
-                print(f"  rep {rep} {variant:7s} {n:3d} spp {sec:6.2f} s (cpu {cpu:6.2f}) rmse {err:.4f}",
-                      flush=True)
+                raw = S.rmse(img, ref)
+                err = float(np.sqrt(max(raw ** 2 - ref_var, 0.0)))
+                writer.writerow([name, world, rep, variant, n, f"{sec:.3f}", f"{cpu:.3f}", f"{err:.6f}", f"{raw:.6f}"])
+                print(f"  rep {rep} {variant:7s} {n:4d} spp {sec:6.2f} s (cpu {cpu:6.2f}) rmse {err:.5f}", flush=True)
                 if rep == 0 and n == 16:
                     shots[variant] = img
+    info["load_after"] = os.getloadavg()[0]
     return shots, info
 
 
-def equal_time(rows, case, world, base, other, col=5):
-    """RMSE ratio base/other at other's times (column ``col``: 5 wall, 6 CPU seconds), log-log
-    interpolation of base's curve, per repeat."""
-    out = []
-    for rep in sorted({r[2] for r in rows}):
-        def curve(v):
-            c = sorted((float(r[col]), float(r[7])) for r in rows if r[:3] == [case, world, rep] and r[3] == v)
-            return np.log([x for x, _ in c]), np.log([y for _, y in c])
-        bt, be = curve(base)
-        ot, oe = curve(other)
-        keep = (ot >= bt.min()) & (ot <= bt.max())
-        ratios = np.exp(np.interp(ot[keep], bt, be) - oe[keep])
-        out.append(ratios.tolist())
+def curve(rows, case, rep, variant, col="cpu_seconds"):
+    """(samples, seconds, rmse) of one variant and repeat, by samples."""
+    pts = sorted((int(r["samples"]), float(r[col]), float(r["rmse"])) for r in rows
+                 if (r["scene"], r["world"]) == case and int(r["repeat"]) == rep and r["variant"] == variant)
+    return np.array(pts, float).reshape(-1, 3)
+
+
+def equal_time(base, other):
+    """RMSE(base) / RMSE(other) at each of other's times within base's, log-log interpolation of base."""
+    keep = (other[:, 1] >= base[:, 1].min()) & (other[:, 1] <= base[:, 1].max())
+    return np.exp(np.interp(np.log(other[keep, 1]), np.log(base[:, 1]), np.log(base[:, 2]))
+                  - np.log(other[keep, 2]))
+
+
+def long_render(base, other):
+    """The equal-time ratio once the fixed cost is paid off: per-sample CPU cost (slope of seconds
+    against samples) and MSE x samples (mean over the two largest common counts) of each."""
+    common = sorted(set(base[:, 0]) & set(other[:, 0]))[-2:]
+
+    def fit(c):
+        slope, fixed = np.polyfit(c[:, 0], c[:, 1], 1)
+        k = np.mean([c[c[:, 0] == n, 2][0] ** 2 * n for n in common])
+        return slope, fixed, k
+    (s0, f0, k0), (s1, f1, k1) = fit(base), fit(other)
+    return {"cost_per_sample_ratio": s1 / s0, "fixed_cpu_seconds": f1, "fixed_cpu_seconds_none": f0,
+            "equal_time_long": float(np.sqrt(k0 * s0 / (k1 * s1)))}
+
+
+def summarize(rows, case, repeats, col="cpu_seconds"):
+    """Per portal variant: equal-sample and equal-time ratios over no portals, per repeat."""
+    out = {}
+    for other in ("product", "hand"):
+        per = []
+        for rep in range(repeats):
+            base, o = curve(rows, case, rep, "none", col), curve(rows, case, rep, other, col)
+            same = np.array([base[base[:, 0] == n, 2][0] / e for n, _, e in o])
+            hand = curve(rows, case, rep, "hand", col)[:, 2]
+            per.append({"equal_samples": same.round(3).tolist(), "samples": o[:, 0].astype(int).tolist(),
+                        "over_hand": (o[:, 2] / hand).round(3).tolist(),
+                        "equal_time": equal_time(base, o).round(3).tolist(),
+                        **{k: round(float(v), 3) for k, v in long_render(base, o).items()}})
+        out[other] = per
     return out
 
 
@@ -114,37 +162,39 @@ def tonemap(img, exposure=1.0):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
-    ap.add_argument("--repeats", type=int, default=2)
-    ap.add_argument("--reference", type=int, default=1024)
-    ap.add_argument("--quick", action="store_true", help="one case, two sample counts (a smoke run)")
+    ap.add_argument("--full", action="store_true", help="7 sample counts to 256, 3 repeats, a 2048-sample reference")
+    ap.add_argument("--quick", action="store_true", help="one case, two sample counts, one repeat (a smoke run)")
     args = ap.parse_args(argv)
-    args.samples = (4, 16) if args.quick else SAMPLES
+    run = dict(RUNS["full" if args.full else "default"])
+    if args.quick:
+        run.update(samples=(4, 16), repeats=1, reference=64)
     cases = CASES[:1] if args.quick else CASES
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "light_portals.csv")
-    rows, strips, infos = [], [], {}
+    strips, infos, start = [], {}, time.perf_counter()
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["scene", "world", "repeat", "variant", "samples", "seconds", "cpu_seconds", "rmse"])
+        w.writerow(COLUMNS)
         for name, world in cases:
-            shots, info = run_case(name, world, args, w)
+            shots, info = run_case(name, world, run, w)
             infos[f"{name}/{world}"] = info
             exposure = 0.3 / max(float(np.median(shots["reference"])), 1e-6)  # the sky texture is dim
             strips.append(np.concatenate([tonemap(shots[k], exposure) for k in ("none", "product", "hand",
                                                                                  "reference")], 1))
             f.flush()
     with open(path) as f:
-        rows = [[r[0], r[1], int(r[2])] + r[3:] for r in list(csv.reader(f))[1:]]
+        rows = list(csv.DictReader(f))
     picture.write_png(os.path.join(args.out, "light_portals_renders.png"), np.concatenate(strips, 0))
-    summary = {"refusals": refusals(), "product": infos, "equal_time": {},
-               "machine": "2 cores shared with other jobs (loaded); renders on 1 thread"}
+    summary = {"run": {**run, "size": [96, 72], "threads": 1, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                       "seconds": round(time.perf_counter() - start), "cores": os.cpu_count()},
+               "refusals": refusals(), "cases": {}}
     for name, world in cases:
-        for other in ("product", "hand"):
-            for col, clock in ((5, "wall"), (6, "cpu")):
-                r = equal_time(rows, name, world, "none", other, col)
-                summary["equal_time"][f"{name}/{world}: none/{other}, {clock}"] = r
-                print(f"{name}/{world}: RMSE(none) / RMSE({other}) at equal {clock} time, per repeat: "
-                      + "; ".join(", ".join(f"{x:.2f}" for x in rep) for rep in r))
+        key = f"{name}/{world}"
+        summary["cases"][key] = {**infos[key], "cpu": summarize(rows, (name, world), run["repeats"]),
+                                 "wall": summarize(rows, (name, world), run["repeats"], "seconds")}
+        for other, per in summary["cases"][key]["cpu"].items():
+            print(f"{key} none/{other}: equal samples {[p['equal_samples'] for p in per]}, equal CPU time "
+                  f"{[p['equal_time'] for p in per]}, long renders {[p['equal_time_long'] for p in per]}")
     with open(os.path.join(args.out, "light_portals_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print(json.dumps(summary["refusals"], indent=1))

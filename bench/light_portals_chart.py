@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 
 import matplotlib
-import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -42,34 +40,6 @@ def _panel(ax, rows, case, col):
     ax.legend(fontsize=7)
 
 
-def analysis(rows):
-    """Per scene, world, variant and repeat: the equal-sample gain over no portals, the cost of a
-    sample (slope of CPU seconds against samples) and the fixed cost, and the equal-time gain
-    they imply once the fixed cost is paid off (gain / sqrt(cost ratio))."""
-    out = []
-    for case in sorted({(r["scene"], r["world"]) for r in rows}):
-        for rep in sorted({r["repeat"] for r in rows}):
-            def pts(v):
-                p = sorted((int(r["samples"]), float(r["cpu_seconds"]), float(r["rmse"])) for r in rows
-                           if (r["scene"], r["world"]) == case and r["variant"] == v and r["repeat"] == rep)
-                return np.array(p, float).reshape(-1, 3)
-            base = pts("none")
-            if not len(base):
-                continue
-            b_slope, b_fixed = np.polyfit(base[:, 0], base[:, 1], 1)
-            for v in ("product", "hand"):
-                p = pts(v)
-                slope, fixed = np.polyfit(p[:, 0], p[:, 1], 1)
-                gain = float(np.exp(np.mean(np.log(base[:, 2] / p[:, 2]))))
-                out.append(dict(scene=case[0], world=case[1], repeat=rep, variant=v,
-                                equal_sample_gain=round(gain, 3),
-                                cpu_per_sample_ratio=round(float(slope / b_slope), 3),
-                                fixed_cpu_seconds=round(float(fixed), 3),
-                                fixed_cpu_seconds_none=round(float(b_fixed), 3),
-                                equal_time_gain_asymptotic=round(gain / float(np.sqrt(slope / b_slope)), 3)))
-    return out
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--csv", default=os.path.join(ROOT, "docs", "light_portals.csv"))
@@ -81,7 +51,7 @@ def main(argv=None):
         fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.6), dpi=110, sharey=True)
         for ax, col, clock in zip(axes, ("seconds", "cpu_seconds"), ("wall", "CPU")):
             _panel(ax, rows, case, col)
-            ax.set_xlabel(f"{clock} seconds per render (1 thread, loaded machine)")
+            ax.set_xlabel(f"{clock} seconds per render (1 thread)")
             ax.set_title(f"{case[0]}, {case[1]} world: {clock} time (labels: samples)", fontsize=8)
         axes[0].set_ylabel("RMSE against the reference")
         fig.tight_layout()
@@ -89,11 +59,6 @@ def main(argv=None):
         fig.savefig(path)
         plt.close(fig)
         print(path)
-    table = analysis(rows)
-    with open(os.path.join(args.out, "light_portals_analysis.json"), "w") as f:
-        json.dump(table, f, indent=1)
-    for t in table:
-        print(t)
     return 0
 
 

@@ -18,13 +18,54 @@ from tools import openportals
 openportals.load()  # the extension as Blender loads it: its sample builder, its operators
 from openportals.openportals_addon import sample_scene  # noqa: E402
 
+SUN = np.array([0.3, -0.6, 0.74]) / np.linalg.norm([0.3, -0.6, 0.74])  # the Sky Texture's sun, over the south windows
+
+
+def hdri_pixels(width=1024, height=512, sun=SUN, sun_radius_deg=2.0):
+    """An HDRI-like daylight environment, equirectangular as Blender maps it, RGBA rows from the bottom:
+    a sky from a bright horizon to a blue zenith, a dim ground, and a sun disc 2 degrees in radius of
+    irradiance 10 (the sky gives the ground about 2.5), as a photographed daylight sky with its sun."""
+    el = ((np.arange(height) + 0.5) / height - 0.5) * np.pi
+    az = ((np.arange(width) + 0.5) / width - 0.5) * 2 * np.pi
+    el, az = np.meshgrid(el, az, indexing="ij")
+    d = np.stack([np.cos(el) * np.cos(az), -np.cos(el) * np.sin(az), np.sin(el)], -1)  # Cycles' mapping
+    t = np.clip(np.sin(el), 0, 1)[..., None]
+    img = (1 - t) * np.array([1.4, 1.4, 1.5]) + t * np.array([0.35, 0.55, 1.0])
+    img = np.where(el[..., None] < 0, np.array([0.3, 0.27, 0.24]), img)
+    r = np.radians(sun_radius_deg)
+    img = np.where((d @ sun > np.cos(r))[..., None], 10.0 / (np.pi * r * r), img)
+    return np.concatenate([img, np.ones(img.shape[:2] + (1,))], -1).astype(np.float32)
+
+
+def set_hdri_world(scene):
+    """Give ``scene`` a world lit by :func:`hdri_pixels` through an Environment Texture (a float image
+    made in memory, as an artist's .hdr file would be loaded)."""
+    pixels = hdri_pixels()
+    h, w = pixels.shape[:2]
+    image = bpy.data.images.new("OpenPortals daylight HDRI", w, h, float_buffer=True)
+    image.pixels.foreach_set(pixels.ravel())
+    image.pack()
+    world = bpy.data.worlds.new("World hdri")
+    scene.world = world
+    if world.node_tree is None:  # Blender < 5 makes worlds without nodes
+        world.use_nodes = True
+    nt = world.node_tree
+    bg = next(n for n in nt.nodes if n.type == "BACKGROUND")
+    env = nt.nodes.new("ShaderNodeTexEnvironment")
+    env.image = image
+    nt.links.new(env.outputs["Color"], bg.inputs["Color"])
+    return world
+
 
 def build(sample, *, world="uniform", lamp=False):
-    """An empty file holding ``sample``'s parts (a core SampleScene), its camera and a world:
-    the add-on's sample builder, with the benchmark's wide lens and a 300 W lamp."""
+    """An empty file holding ``sample``'s parts (a core SampleScene), its camera and a world
+    (``"uniform"``, ``"sky"``, ``"black"`` as the add-on's sample builder makes them, or ``"hdri"``,
+    :func:`set_hdri_world`): the add-on's sample builder, with the benchmark's wide lens and a 300 W lamp."""
     bpy.ops.wm.read_homefile(use_empty=True)  # keeps the add-on enabled (factory settings would not)
     scene = bpy.context.scene
-    sample_scene.build(scene, sample, lamp=lamp, world=world)
+    sample_scene.build(scene, sample, lamp=lamp, world="uniform" if world == "hdri" else world)
+    if world == "hdri":
+        set_hdri_world(scene)
     scene.camera.data.lens = 18
     for light in bpy.data.lights:
         light.energy = 300.0

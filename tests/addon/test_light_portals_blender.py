@@ -99,6 +99,33 @@ def test_refused_where_the_world_cannot_light_the_room(sample, world, words):
     assert _names() == before
 
 
+@pytest.mark.parametrize("world", ["sky", "hdri"])
+def test_made_under_a_sky_texture_and_an_hdri(world):
+    """The worlds artists light interiors with: a Sky Texture, an environment image (the benchmark's)."""
+    scene = S.build(sd.daylit(), world=world)
+    kinds = {n.type for n in scene.world.node_tree.nodes}
+    assert {"sky": "TEX_SKY", "hdri": "TEX_ENVIRONMENT"}[world] in kinds
+    objs, _ = LP.make_light_portals(bpy.context, scene)
+    assert len(objs) == len(sd.EXTERIOR["daylit"]) and all(o.data.cycles.is_portal for o in objs)
+
+
+def test_the_hdri_world_shows_its_sun_where_the_sky_texture_has_it():
+    """Cycles, looking from the origin along ``S.SUN`` through a narrow lens, sees the sun disc."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    S.set_hdri_world(scene)
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.data.lens = 400
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    cam.rotation_euler = S.sample_scene._look_at_euler((0, 0, 0), tuple(S.SUN))
+    seen, *_ = S.render(scene, 1, size=(16, 16))
+    away = S.sample_scene._look_at_euler((0, 0, 0), tuple(-S.SUN * [1, 1, -1]))
+    cam.rotation_euler = away
+    sky, *_ = S.render(scene, 1, size=(16, 16))
+    assert seen[8, 8].min() > 100 > 10 > sky.max(), (seen[8, 8], sky.max())
+
+
 def test_the_operator_makes_lights_and_refuses_a_closed_scene(daylit):
     assert bpy.ops.openportals.light_portals() == {"FINISHED"}
     assert len(_portal_objects()) == len(sd.EXTERIOR["daylit"])
