@@ -89,6 +89,7 @@ def main(argv=None):
     ap.add_argument("--reference", type=int, default=1024)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--worlds", default="uniform,sky,hdri")
+    ap.add_argument("--settings", default=",".join(LEVERS), help="which settings, by name, comma-separated")
     args = ap.parse_args(argv)
     path = os.path.join(args.out, "light_portals_levers.csv")
     with open(path, "w", newline="") as f:
@@ -103,7 +104,8 @@ def main(argv=None):
             found, _ = LP.find_openings(bpy.context, scene)
             refs = {"rects": list(found.exterior), "n": args.reference}
             default = None
-            for name, lever in LEVERS.items():
+            for name in args.settings.split(","):
+                lever = LEVERS[name]
                 r = measure(scene, {"none": [], "product": list(found.exterior)}, lever, args.samples, refs,
                             args.repeats)
                 (f0, c0, m0), (f1, c1, m1) = r["none"].mean(0), r["product"].mean(0)
