@@ -1,6 +1,6 @@
 """Cycles light portals made from the openings, measured at equal samples and at equal time.
 
-    .venv/bin/python bench/light_portals.py [--full] [--out docs]      # about 6 minutes (5.5 CPU min); --full: the long curves
+    .venv/bin/python bench/light_portals.py [--full] [--out docs]      # about 5.5 minutes; --full: the long curves
     .venv/bin/python bench/light_portals_chart.py                     # the charts (matplotlib; make bench installs it)
 
 Scenes (``core.scenes.daylit``): the daylit interior (three windows, an open door, a back room
