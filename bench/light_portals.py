@@ -5,7 +5,9 @@
 
 Scenes (``core.scenes.daylit``): the daylit interior (three windows, an open door, a back room
 behind a door ajar) under a uniform white sky, a Sky Texture and an HDRI-like environment image,
-and the Ajar Door with a window in the back room under the uniform sky. Variants: no portals, the
+the Ajar Door with a window in the back room under the uniform sky, and the room of the issue's own
+measurement (``bench/light_portals_room.py``: 6 x 4 x 3 m, one 1 x 1 m window) under the uniform
+sky and the Sky Texture, at 16 and 32 samples in the default run. Variants: no portals, the
 product's light portals (``openportals_addon.light_portals.find_openings``, built as
 ``make_light_portals`` builds them), and hand-placed portals from the generator's exact rectangles.
 Cycles CPU, one thread per render, fixed seeds, denoising and adaptive sampling off, the scene's
@@ -32,6 +34,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
+from bench import light_portals_room as room  # noqa: E402
 from bench import light_portals_scene as S  # noqa: E402  (loads the extension as the package openportals)
 from core.io import picture  # noqa: E402
 from core.scenes import daylit as sd  # noqa: E402
@@ -39,15 +42,24 @@ from core.scenes import samples  # noqa: E402
 
 LP = importlib.import_module("openportals.openportals_addon.light_portals")  # the installed extension's
 
-CASES = (("daylit", "uniform"), ("daylit", "sky"), ("daylit", "hdri"), ("ajar_door_to_sky", "uniform"))
+CASES = (("daylit", "uniform"), ("daylit", "sky"), ("daylit", "hdri"), ("ajar_door_to_sky", "uniform"),
+         (room.NAME, "uniform"), (room.NAME, "sky"))
 VARIANTS = ("none", "product", "hand")
-RUNS = {"default": dict(samples=(4, 16, 64), repeats=2, reference=512),
+# The default run gives the issue's room fewer, smaller counts (32 is the issue's), to stay near 7 minutes.
+RUNS = {"default": dict(samples=(4, 16, 64), repeats=2, reference=512, case_samples={room.NAME: (16, 32)}),
         "full": dict(samples=(4, 8, 16, 32, 64, 128, 256), repeats=3, reference=2048)}
 COLUMNS = ["scene", "world", "repeat", "variant", "samples", "seconds", "cpu_seconds", "rmse", "rmse_raw"]
 
 
-def hand_rectangles(sample):
-    return [sd.passage_rectangle(sample, n) for n in sd.EXTERIOR[sample.name]]
+def scene_of(name):
+    """The SampleScene of a case and the names of its openings to the world."""
+    if name == room.NAME:
+        return room.issue_room(), room.EXTERIOR
+    return sd.daylit_scene(name), sd.EXTERIOR[name]
+
+
+def hand_rectangles(sample, names):
+    return [sd.passage_rectangle(sample, n) for n in names]
 
 
 def reference(scene, rects, n):
@@ -60,24 +72,27 @@ def reference(scene, rects, n):
 
 def run_case(name, world, run, writer):
     """Reference, then every sample count with the three variants in turn (load drift hits all)."""
-    sample = sd.daylit_scene(name)
+    sample, exterior = scene_of(name)
     scene = S.build(sample, world=world)
     S.render(scene, 4)  # warm-up: the first render of a process loads the kernels
     t = time.perf_counter()
     found, _ = LP.find_openings(bpy.context, scene)
     info = {"find_seconds": round(time.perf_counter() - t, 3), "openings": len(found.exterior),
-            "expected": len(sd.EXTERIOR[name]), "interior_openings": len(found.interior),
-            "load_before": os.getloadavg()[0]}
-    rects = {"none": [], "product": list(found.exterior), "hand": hand_rectangles(sample)}
+            "expected": len(exterior), "interior_openings": len(found.interior),
+            "load_before": os.getloadavg()[0],
+            "rectangles": [{"centre": r.centre.round(4).tolist(), "normal": r.normal.round(4).tolist(),
+                            "sides": (2 * np.abs(r.u + r.v)).round(4).tolist()} for r in found.exterior]}
+    rects = {"none": [], "product": list(found.exterior), "hand": hand_rectangles(sample, exterior)}
     t = time.perf_counter()
     ref, ref_var = reference(scene, rects["hand"], run["reference"])
     info["reference_rmse"] = round(float(np.sqrt(ref_var)), 6)
     print(f"{name}/{world}: reference {run['reference']} samples in {time.perf_counter() - t:.1f} s; {info}",
           flush=True)
     shots = {"reference": ref}
-    top = max(run["samples"])
+    counts = tuple(run.get("case_samples", {}).get(name, run["samples"]))
+    top = max(counts)
     for rep in range(run["repeats"]):
-        for n in run["samples"] + (4 * top,):
+        for n in counts + (4 * top,):
             for variant in VARIANTS if n <= top else ("none",):
                 LP.remove_light_portals()
                 if rects[variant]:
@@ -87,7 +102,7 @@ def run_case(name, world, run, writer):
                 err = float(np.sqrt(max(raw ** 2 - ref_var, 0.0)))
                 writer.writerow([name, world, rep, variant, n, f"{sec:.3f}", f"{cpu:.3f}", f"{err:.6f}", f"{raw:.6f}"])
                 print(f"  rep {rep} {variant:7s} {n:4d} spp {sec:6.2f} s (cpu {cpu:6.2f}) rmse {err:.5f}", flush=True)
-                if rep == 0 and n == 16:
+                if rep == 0 and n == 16:  # every case's counts hold 16
                     shots[variant] = img
     info["load_after"] = os.getloadavg()[0]
     return shots, info
@@ -164,11 +179,17 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
     ap.add_argument("--full", action="store_true", help="7 sample counts to 256, 3 repeats, a 2048-sample reference")
     ap.add_argument("--quick", action="store_true", help="one case, two sample counts, one repeat (a smoke run)")
+    ap.add_argument("--case", action="append", metavar="SCENE/WORLD", help="run only these cases (repeatable)")
     args = ap.parse_args(argv)
     run = dict(RUNS["full" if args.full else "default"])
     if args.quick:
-        run.update(samples=(4, 16), repeats=1, reference=64)
+        run.update(samples=(4, 16), repeats=1, reference=64, case_samples={})
     cases = CASES[:1] if args.quick else CASES
+    if args.case:
+        cases = tuple(tuple(c.split("/")) for c in args.case)
+        unknown = [c for c in cases if c not in CASES]
+        if unknown:
+            ap.error(f"unknown case(s) {unknown}; choose from {['/'.join(c) for c in CASES]}")
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "light_portals.csv")
     strips, infos, start = [], {}, time.perf_counter()
