@@ -7,7 +7,7 @@ Scenes (``core.scenes.daylit``): the daylit interior (three windows, an open doo
 behind a door ajar) under a uniform white sky, a Sky Texture and an HDRI-like environment image,
 the Ajar Door with a window in the back room under the uniform sky, and the room of the issue's own
 measurement (``bench/light_portals_room.py``: 6 x 4 x 3 m, one 1 x 1 m window) under the uniform
-sky and the Sky Texture, at 16 and 32 samples in the default run. Variants: no portals, the
+sky and the Sky Texture, at 16 and 32 samples in the default run (128 and 256 without portals). Variants: no portals, the
 product's light portals (``openportals_addon.light_portals.find_openings``, built as
 ``make_light_portals`` builds them), and hand-placed portals from the generator's exact rectangles.
 Cycles CPU, one thread per render, fixed seeds, denoising and adaptive sampling off, the scene's
@@ -46,7 +46,9 @@ CASES = (("daylit", "uniform"), ("daylit", "sky"), ("daylit", "hdri"), ("ajar_do
          (room.NAME, "uniform"), (room.NAME, "sky"))
 VARIANTS = ("none", "product", "hand")
 # The default run gives the issue's room fewer, smaller counts (32 is the issue's), to stay near 7 minutes.
-RUNS = {"default": dict(samples=(4, 16, 64), repeats=2, reference=512, case_samples={room.NAME: (16, 32)}),
+# Its portal renders pay a fixed cost of 1-2 CPU s, so its no-portal curve goes to 8x, not 4x, to span them.
+RUNS = {"default": dict(samples=(4, 16, 64), repeats=2, reference=512, case_samples={room.NAME: (16, 32)},
+                        case_none={room.NAME: (128, 256)}),
         "full": dict(samples=(4, 8, 16, 32, 64, 128, 256), repeats=3, reference=2048)}
 COLUMNS = ["scene", "world", "repeat", "variant", "samples", "seconds", "cpu_seconds", "rmse", "rmse_raw"]
 
@@ -92,7 +94,7 @@ def run_case(name, world, run, writer):
     counts = tuple(run.get("case_samples", {}).get(name, run["samples"]))
     top = max(counts)
     for rep in range(run["repeats"]):
-        for n in counts + (4 * top,):
+        for n in counts + tuple(run.get("case_none", {}).get(name, (4 * top,))):
             for variant in VARIANTS if n <= top else ("none",):
                 LP.remove_light_portals()
                 if rects[variant]:
@@ -183,7 +185,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     run = dict(RUNS["full" if args.full else "default"])
     if args.quick:
-        run.update(samples=(4, 16), repeats=1, reference=64, case_samples={})
+        run.update(samples=(4, 16), repeats=1, reference=64, case_samples={}, case_none={})
     cases = CASES[:1] if args.quick else CASES
     if args.case:
         cases = tuple(tuple(c.split("/")) for c in args.case)
