@@ -12,15 +12,14 @@ import math
 
 import numpy as np
 
-# Peak bytes per voxel of core.analyze (distance, opening, forest, labels...), the grid
-# itself not counted: measured by bench/bench_memory.py as the peak resident set over the
-# voxel count, each run in a fresh process, 20.2-22.3 at resolution 256 on two_rooms and the
-# three shared real scenes, 21.2-24.1 at 512 (32-bit keys in the opening), with 1 or 2
-# threads (results kept: D, Ω, the int32 forest, region roots, labels); rounded up. The region
-# hierarchy (merge > 0, the default) keeps a second int32 labeling beside the paper's and
-# builds its portals while both are alive: 22.9 -> 27.0 traced bytes a voxel on two_rooms at
-# 96³ (tests/core/test_voxelize.py), so the figure is 28.
-CORE_BYTES_PER_VOXEL = 28
+# Peak bytes per voxel of core.analyze at its default settings (the region hierarchy, merge=0.45),
+# the grid itself not counted: measured by bench/bench_memory.py as the peak resident set over
+# the voxel count, each run in a fresh process, with 1 and 2 threads: 18.2-22.0 at resolution 256
+# on two_rooms and the three shared real scenes, 22.1 on OpenArena and 24.1 on two_rooms at 512
+# (the opening's 32-bit keys). Results kept: D, Ω, the int32 forest, region roots, the paper's
+# labels and the merged labels (made by a lookup table; their portals and region graph come from
+# the paper's, without a grid pass). Rounded up from 24.1.
+CORE_BYTES_PER_VOXEL = 25
 # ... plus what does not grow with the grid: the interpreter's and NumPy's buffers, and for
 # each thread its stack and heap (measured: 2.5-5 MB a thread at resolution 128).
 CORE_FIXED_BYTES = 8 * 2**20
@@ -45,7 +44,7 @@ def estimate_bytes(shape, *, analysis: bool = True) -> int:
     Examples
     --------
     >>> estimate_bytes((100, 100, 100))
-    29000000
+    26000000
     """
     return math.prod(int(n) for n in shape) * bytes_per_voxel(analysis=analysis)
 
@@ -155,9 +154,9 @@ def check_analysis(shape, max_bytes=None, threads: int = 1) -> None:
     >>> check_analysis((400, 200, 100), max_bytes=10**8)
     Traceback (most recent call last):
     ...
-    ValueError: the analysis of a 400 x 200 x 100 voxel grid (8.0 M voxels) needs about 236.6 MB, \
-more than max_bytes = 100.0 MB; the largest grid of the same proportions that fits has 292 voxels \
-along its longest axis (292 x 146 x 73): lower the resolution, analyse a smaller part of the scene, \
+    ValueError: the analysis of a 400 x 200 x 100 voxel grid (8.0 M voxels) needs about 212.6 MB, \
+more than max_bytes = 100.0 MB; the largest grid of the same proportions that fits has 302 voxels \
+along its longest axis (302 x 151 x 76): lower the resolution, analyse a smaller part of the scene, \
 or raise max_bytes
     """
     if max_bytes is None:
@@ -255,7 +254,7 @@ def suggest_resolution(extent, narrowest_opening: float, *, voxels_across: int =
     >>> suggest_resolution([10.0, 5.0, 3.0], 0.5, voxels_across=3)
     60
     >>> suggest_resolution([10.0, 5.0, 3.0], 0.001, max_bytes=29_000_000)
-    183
+    190
     """
     ext = np.asarray(extent, dtype=np.float64)
     if ext.shape != (3,) or not np.isfinite(ext).all() or (ext < 0).any() or ext.max() <= 0:

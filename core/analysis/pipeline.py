@@ -14,7 +14,7 @@ from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarc
 from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
 from .opening import opening_forest
 from .parallel import resolve_threads
-from .portals import extract_portals, region_graph
+from .portals import extract_portals, merged_portals, merged_regions, region_graph
 from .result import AnalysisResult
 from .validate import check_border
 from .watershed import watershed_labels
@@ -128,6 +128,7 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
     t = time.perf_counter()
     portals = extract_portals(leaves, of.opening, grid.origin, grid.voxel_size)
     regions = region_graph(leaves, portals, roots, of.opening, grid.voxel_size)
+    release_free_memory()  # the portals' scratch, before the merged labels are made
     times["portals"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -139,7 +140,8 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
              "detached_parts": parts, "threads": threads}
     res = AnalysisResult(grid=grid, distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
                          labels=leaves, portals=portals, regions=regions, border=border, labeling=labeling,
-                         stats=stats, paper_labels=leaves, leaf_roots=roots, hierarchy=tree, merge=0.0)
+                         stats=stats, paper_labels=leaves, leaf_roots=roots, hierarchy=tree, merge=0.0,
+                         leaf_portals=portals, leaf_regions=regions)
     return merge_regions(res, merge) if merge != 0 else res
 
 
@@ -158,10 +160,19 @@ def merge_regions(result: AnalysisResult, merge: float = DEFAULT_MERGE) -> Analy
     """
     merge = check_merge(merge)
     t = time.perf_counter()
-    leaves = result.paper_labels
-    labels = leaves if merge == 0 else cut_hierarchy(result.hierarchy, merge)[leaves]
-    portals = extract_portals(labels, result.opening, result.origin, result.voxel_size)
-    regions = region_graph(labels, portals, result.leaf_roots, result.opening, result.voxel_size)
+    leaves, opening, size = result.paper_labels, result.opening, result.voxel_size
+    leaf_portals, leaf_regions = result.leaf_portals, result.leaf_regions
+    if leaf_portals is None or leaf_regions is None:  # a result made without them
+        leaf_portals = extract_portals(leaves, opening, result.origin, size)
+        leaf_regions = region_graph(leaves, leaf_portals, result.leaf_roots, opening, size)
+    if merge == 0:
+        labels, portals, regions = leaves, leaf_portals, leaf_regions
+    else:  # the merged labels by a lookup table; their portals and graph from the leaves' (no grid scan)
+        mapping = cut_hierarchy(result.hierarchy, merge)
+        labels = mapping[leaves]
+        portals = merged_portals(leaf_portals, mapping, leaves, opening, result.origin, size)
+        regions = merged_regions(leaf_regions, mapping, portals, size)
     stats = dict(result.stats, regions=len(regions), portals=len(portals))
     stats["seconds"] = dict(stats["seconds"], merge=time.perf_counter() - t)
-    return replace(result, labels=labels, portals=portals, regions=regions, merge=merge, stats=stats)
+    return replace(result, labels=labels, portals=portals, regions=regions, merge=merge, stats=stats,
+                   leaf_portals=leaf_portals, leaf_regions=leaf_regions)

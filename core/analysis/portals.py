@@ -89,58 +89,153 @@ def extract_portals(labels: np.ndarray, opening: np.ndarray | None = None, origi
     [((1, 2), [[0, 0, 1, 2]], 1.0)]
     """
     lab = np.asarray(labels)
-    rows, keys, signs = [], [], []
     top = int(lab.max()) + 1 if lab.size else 1
-    for axis in range(3):
-        if lab.shape[axis] < 2:
-            continue
-        lo = lab[tuple(slice(None, -1) if a == axis else slice(None) for a in range(3))]
-        hi = lab[tuple(slice(1, None) if a == axis else slice(None) for a in range(3))]
+    found = [f for f in (_boundary_faces(lab, axis, top) for axis in range(3)) if f is not None]
+    if not found:
+        return ()
+    columns = [np.concatenate(x) for x in zip(*found)]
+    del found
+    return _portals(columns, top, lab.shape, opening, origin, voxel_size)
+
+
+def merged_portals(portals, mapping: np.ndarray, labels: np.ndarray, opening: np.ndarray | None = None,
+                   origin=(0.0, 0.0, 0.0), voxel_size: float = 1.0) -> tuple:
+    """The portals of ``mapping[labels]`` from the portals of ``labels``, without scanning the grid.
+
+    Parameters
+    ----------
+    portals : tuple of :class:`Portal`, ``extract_portals(labels, ...)``.
+    mapping : (n + 1,) int array, label -> merged label (0 -> 0, others > 0), as
+        :func:`core.cut_hierarchy` gives it.
+    labels : (nx, ny, nz) int array, the labeling ``portals`` come from.
+    opening, origin, voxel_size : as in :func:`extract_portals`.
+
+    Returns
+    -------
+    tuple of :class:`Portal`, equal to ``extract_portals(mapping[labels], opening, origin,
+    voxel_size)``: a face between two merged regions lies between two of ``labels``' regions,
+    so the merged portals are the faces whose two sides map to different labels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lab = np.array([[[1, 2, 3, 0, 4]]])
+    >>> m = np.array([0, 1, 1, 2, 3])
+    >>> [(p.regions, p.faces.tolist()) for p in merged_portals(extract_portals(lab), m, lab)]
+    [((1, 2), [[0, 0, 1, 2]])]
+    """
+    mapping = np.asarray(mapping)
+    pairs = np.array([p.regions for p in portals], np.int64).reshape(-1, 2)
+    kept = np.flatnonzero(mapping[pairs[:, 0]] != mapping[pairs[:, 1]])  # all faces of a portal map alike
+    if not kept.size:
+        return ()
+    faces = np.concatenate([portals[i].faces for i in kept])
+    faces = faces[np.lexsort((faces[:, 2], faces[:, 1], faces[:, 0], faces[:, 3]))]  # extract_portals' order
+    flat = np.asarray(labels).reshape(-1)
+    lo, hi = _face_voxels(np.shape(labels), faces)
+    a, b = mapping[flat[lo]].astype(np.int64), mapping[flat[hi]].astype(np.int64)
+    top = int(mapping.max()) + 1
+    columns = [faces, *_key_sign(a, b, top)]
+    del faces, lo, hi, a, b
+    return _portals(columns, top, np.shape(labels), opening, origin, voxel_size)
+
+
+_SLAB = 1 << 20  # voxels of a slab of planes scanned at once: masks of a few MB, not of the grid
+
+
+def _key_sign(a, b, top):
+    """A region pair's key ``min * top + max`` (int64) and the side its +axis runs from (int8:
+    1 from regions[0] to regions[1], -1 back), for the labels ``a`` below and ``b`` above faces."""
+    return np.minimum(a, b) * top + np.maximum(a, b), np.where(a < b, 1, -1).astype(np.int8)
+
+
+def _boundary_faces(lab: np.ndarray, axis: int, top: int):
+    """The 2-faces between 6-adjacent voxels of two different regions along ``axis``, in C
+    order of their lower voxel: (k, 4) int32 rows (i, j, k, axis) with their pair keys and
+    signs (:func:`_key_sign`), or None. The grid is scanned by slabs of planes of axis 0."""
+    shape = list(lab.shape)
+    shape[axis] -= 1
+    if shape[axis] < 1:
+        return None
+    step = max(1, _SLAB // max(1, shape[1] * shape[2]))
+    rows, keys, signs = [], [], []
+    for i0 in range(0, shape[0], step):
+        i1 = min(shape[0], i0 + step)
+        if axis == 0:
+            lo, hi = lab[i0:i1], lab[i0 + 1:i1 + 1]
+        else:
+            cut = tuple(slice(None, -1) if a == axis else slice(None) for a in (1, 2))
+            up = tuple(slice(1, None) if a == axis else slice(None) for a in (1, 2))
+            lo, hi = lab[(slice(i0, i1),) + cut], lab[(slice(i0, i1),) + up]
         # region boundaries, not scene surfaces: filtered before any index array is made
         m = lo != hi
         m &= lo > 0
         m &= hi > 0
-        flat = np.flatnonzero(m)
-        a = lo[m].astype(np.int64)
-        b = hi[m].astype(np.int64)
-        if not flat.size:
+        ijk = np.nonzero(m)
+        if not ijk[0].size:
             continue
-        ijk = np.stack(np.unravel_index(flat, m.shape), 1)
-        keys.append(np.minimum(a, b) * top + np.maximum(a, b))
-        signs.append(np.where(a < b, 1, -1).astype(np.int8))  # +axis runs from regions[0] to [1]
-        rows.append(np.column_stack([ijk, np.full(len(ijk), axis)]).astype(np.int32))
+        key, sign = _key_sign(lo[m].astype(np.int64), hi[m].astype(np.int64), top)
+        keys.append(key)
+        signs.append(sign)
+        rows.append(np.column_stack([ijk[0] + i0, ijk[1], ijk[2], np.full(ijk[0].size, axis)]).astype(np.int32))
     if not rows:
-        return ()
-    key = np.concatenate(keys)
-    faces = np.concatenate(rows)
+        return None
+    return np.concatenate(rows), np.concatenate(keys), np.concatenate(signs)
+
+
+_RADIUS_CHUNK = 1 << 18  # faces whose voxels' openings are read at once
+
+
+def _portals(columns, top, shape, opening, origin, voxel_size) -> tuple:
+    """Group boundary faces into one :class:`Portal` per region pair, sorted by pair.
+
+    ``columns`` = [faces, keys, signs] in scan order (:func:`_boundary_faces`); the list is
+    emptied, so that each array is freed as soon as its sorted copy exists.
+    """
+    faces, key, sign = columns
+    columns.clear()
     order = np.argsort(key, kind="stable")
-    key, faces, sign = key[order], faces[order], np.concatenate(signs)[order]
-    cut = np.flatnonzero(np.diff(key)) + 1
-    centroids, normals = _frames(faces, sign, np.concatenate([[0], cut]), origin, voxel_size)
-    out = []
+    key = key[order]
+    faces = faces[order]
+    sign = sign[order]
+    del order
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(key)) + 1])
+    pairs = key[starts]
+    del key
+    centroids, normals = _frames(faces, sign, starts, origin, voxel_size)
+    del sign
     if opening is not None:
-        lo, hi = _face_voxels(lab.shape, faces)
         om = np.asarray(opening).reshape(-1)
-        both = np.minimum(om[lo], om[hi]).astype(np.int64)
-        radii = np.maximum.reduceat(both, np.concatenate([[0], cut])).tolist()
+        both = np.empty(len(faces), om.dtype)
+        for lo in range(0, len(faces), _RADIUS_CHUNK):
+            a, b = _face_voxels(shape, faces[lo:lo + _RADIUS_CHUNK])
+            np.minimum(om[a], om[b], out=both[lo:lo + _RADIUS_CHUNK])
+        radii = np.maximum.reduceat(both, starts).tolist()
     else:
-        radii = [0] * (len(cut) + 1)
-    for k, f, rad, c, n in zip(np.split(key, cut), np.split(faces, cut), radii, centroids, normals):
-        a, b = divmod(int(k[0]), top)
+        radii = [0] * len(starts)
+    out = []
+    for k, f, rad, c, n in zip(pairs.tolist(), np.split(faces, starts[1:]), radii, centroids, normals):
+        a, b = divmod(k, top)
         out.append(Portal(regions=(a, b), faces=f, area=float(len(f)), passage_radius=int(rad), centroid=c,
                           normal=n))
     return tuple(out)
 
 
 def _frames(faces, sign, starts, origin, voxel_size):
-    """World centroid and unit mean normal (from regions[0] to regions[1]) of each portal."""
-    centre = faces[:, :3] + 0.5
-    centre[np.arange(len(faces)), faces[:, 3]] += 0.5  # the face lies between ijk and ijk + e_axis
+    """World centroid and unit mean normal (from regions[0] to regions[1]) of each portal.
+
+    A face's centre is ``ijk + 0.5``, plus 0.5 along its axis; the sums are of integers and
+    halves, exact in float64, so summing integer columns gives the same bits as summing the
+    centres and takes no (k, 3) float arrays.
+    """
     counts = np.diff(np.r_[starts, len(faces)])[:, None]
-    centroids = np.asarray(origin, float) + voxel_size * np.add.reduceat(centre, starts, axis=0) / counts
-    e = np.zeros((len(faces), 3))
-    e[np.arange(len(faces)), faces[:, 3]] = sign
-    n = np.add.reduceat(e, starts, axis=0)
+    total = np.add.reduceat(faces[:, :3], starts, axis=0, dtype=np.int64) + 0.5 * counts
+    n = np.zeros((len(starts), 3))
+    for j in range(3):
+        on = faces[:, 3] == j
+        total[:, j] += 0.5 * np.add.reduceat(on, starts, dtype=np.int64)
+        n[:, j] = np.add.reduceat(np.where(on, sign, 0).astype(np.int8), starts, dtype=np.int64)
+    centroids = np.asarray(origin, float) + voxel_size * total / counts
     length = np.linalg.norm(n, axis=1, keepdims=True)
     return centroids, np.divide(n, length, out=np.zeros_like(n), where=length > 0)
 
@@ -153,6 +248,47 @@ def region_graph(labels: np.ndarray, portals, roots_labels: np.ndarray, opening:
     counts = bincount(lab, m + 1)
     root_open = np.zeros(m + 1, np.int64)
     max_on_roots(root_open, roots_labels, lab, opening)  # merged regions: the largest root opening
+    return _graph(counts, root_open, portals, voxel_size)
+
+
+def merged_regions(regions, mapping: np.ndarray, portals, voxel_size: float = 1.0) -> tuple:
+    """The region graph of ``mapping[labels]`` from the graph of ``labels``, without a grid pass.
+
+    Parameters
+    ----------
+    regions : tuple of :class:`Region`, ``region_graph(labels, ...)``.
+    mapping : (n + 1,) int array, label -> merged label (0 -> 0), as :func:`core.cut_hierarchy`.
+    portals : tuple of :class:`Portal` of the merged labels (:func:`merged_portals`).
+    voxel_size : as in :func:`region_graph`.
+
+    Returns
+    -------
+    tuple of :class:`Region`, equal to ``region_graph(mapping[labels], portals, roots_labels,
+    opening, voxel_size)``: a merged region's volume is the sum of its parts' and its root
+    opening the largest of theirs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lab = np.array([[[1, 2, 3, 0, 3]]])
+    >>> leaf = region_graph(lab, extract_portals(lab), lab, lab)
+    >>> [(g.label, g.voxel_count, g.root_opening) for g in merged_regions(leaf, np.array([0, 1, 1, 2]), ())]
+    [(1, 2, 2), (2, 2, 3)]
+    """
+    mapping = np.asarray(mapping)
+    sizes = np.array([0] + [g.voxel_count for g in regions], np.int64)
+    present = np.flatnonzero(sizes)  # labels the grid holds (its largest merged label ends the graph)
+    m = int(mapping[present].max()) if present.size else 0
+    counts = np.zeros(m + 1, np.int64)
+    np.add.at(counts, mapping[present], sizes[present])
+    root_open = np.zeros(m + 1, np.int64)
+    tops = np.array([0] + [g.root_opening for g in regions], np.int64)
+    np.maximum.at(root_open, mapping[present], tops[present])
+    return _graph(counts, root_open, portals, voxel_size)
+
+
+def _graph(counts, root_open, portals, voxel_size) -> tuple:
+    m = len(counts) - 1
     neigh = {i: {} for i in range(1, m + 1)}
     for p in portals:
         a, b = p.regions

@@ -42,6 +42,9 @@ class AnalysisResult:
         LΩ regions themselves).
     hierarchy : :class:`core.RegionHierarchy` over ``paper_labels``.
     merge : the level ``labels`` is cut at (0 = ``paper_labels``).
+    leaf_portals : tuple of :class:`core.Portal` of ``paper_labels`` (``portals`` at
+        ``merge=0``), from which :func:`core.merge_regions` finds the portals of any level.
+    leaf_regions : tuple of :class:`core.Region`, the region graph of ``paper_labels``.
 
     Notes
     -----
@@ -64,6 +67,8 @@ class AnalysisResult:
     leaf_roots: np.ndarray = field(default=None, repr=False)
     hierarchy: object = field(default=None, repr=False)
     merge: float = 0.0
+    leaf_portals: tuple = field(default=None, repr=False)
+    leaf_regions: tuple = field(default=None, repr=False)
 
     @cached_property
     def forest(self) -> np.ndarray:

@@ -66,3 +66,48 @@ def test_portal_world_centroid_normal_and_region_world_volume():
     door = [p for p in res.portals if np.isclose(p.centroid[0], 10.0 + 0.5 * 5.5)
             or np.isclose(p.centroid[0], 10.0 + 0.5 * 5.0) or np.isclose(p.centroid[0], 10.0 + 0.5 * 6.0)]
     assert door and all(abs(p.normal[0]) == 1 for p in door)
+
+
+def _same_portals(got, want):
+    assert [p.regions for p in got] == [p.regions for p in want]
+    for g, w in zip(got, want):
+        assert g.faces.dtype == w.faces.dtype and np.array_equal(g.faces, w.faces)
+        assert (g.area, g.passage_radius) == (w.area, w.passage_radius)
+        assert np.array_equal(g.centroid, w.centroid) and np.array_equal(g.normal, w.normal)
+
+
+def test_merged_portals_and_graph_equal_those_of_the_merged_labels():
+    """The portals and region graph of mapping[labels] found from the leaves' are those a scan
+    of the merged grid finds, face for face and bit for bit, for random maps of the labels."""
+    from core.analysis.portals import merged_portals, merged_regions
+
+    rng = np.random.default_rng(7)
+    checked = 0
+    for kind, solid in grids.cases(300, seed=43):
+        res = core.analyze(solid, border="solid", merge=0)
+        n = int(res.labels.max())
+        frame = (res.opening, np.array([1.5, -2.0, 0.25]), 0.3)
+        leaf = core.extract_portals(res.labels, *frame)
+        for groups in (1, max(1, n // 2), n):
+            mapping = np.concatenate([[0], rng.integers(1, groups + 1, n)]).astype(np.int32)
+            got = merged_portals(leaf, mapping, res.labels, *frame)
+            want = core.extract_portals(mapping[res.labels], *frame)
+            _same_portals(got, want)
+            leaf_graph = core.region_graph(res.labels, leaf, res.region_roots, res.opening, 0.3)
+            assert merged_regions(leaf_graph, mapping, got, 0.3) == core.region_graph(
+                mapping[res.labels], want, res.region_roots, res.opening, 0.3)
+            checked += bool(leaf)
+    assert checked > 100
+
+
+def test_portals_scanned_by_thin_slabs_are_the_same(monkeypatch):
+    from core.analysis import portals
+
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        lab = rng.integers(0, 5, tuple(rng.integers(1, 9, 3))).astype(np.int32)
+        om = rng.integers(0, 4, lab.shape).astype(np.uint8)
+        whole = core.extract_portals(lab, om)
+        monkeypatch.setattr(portals, "_SLAB", 1)  # one plane of axis 0 at a time
+        _same_portals(core.extract_portals(lab, om), whole)
+        monkeypatch.setattr(portals, "_SLAB", 1 << 20)
