@@ -7,7 +7,9 @@ For two_rooms the grid is ``core.scenes.synthetic.two_rooms(n, height=n)`` (n³)
 resolution. The peak is the peak resident set (VmHWM, reset through /proc/self/clear_refs
 once the grid is made) minus the resident set just before ``core.analyze``, over the voxel
 count: every array the result holds is in it, the grid is not. ``budget`` is
-``core.budget.CORE_BYTES_PER_VOXEL``, what ``core.analyze(max_bytes=...)`` assumes.
+``core.budget.analysis_bytes(shape, threads)``, what ``core.analyze(max_bytes=...)`` assumes
+the run needs (``CORE_BYTES_PER_VOXEL`` a voxel plus the fixed and per-thread parts); the
+table shows the peak over it, which must stay at most 1 on every scene.
 Linux only (/proc). Prints one JSON line per measurement, then a table.
 """
 
@@ -67,6 +69,8 @@ def measure(scene: str, resolution: int, threads: int) -> dict:
     return {"scene": scene, "resolution": resolution, "threads": threads, "shape": list(solid.shape),
             "voxels": int(solid.size), "peak_bytes": peak, "bytes_per_voxel": peak / solid.size,
             "budget_bytes_per_voxel": budget.CORE_BYTES_PER_VOXEL, "seconds": seconds,
+            "budget_bytes": budget.analysis_bytes(solid.shape, threads),
+            "peak_over_budget": peak / budget.analysis_bytes(solid.shape, threads),
             "regions": res.stats["regions"], "portals": res.stats["portals"],
             "detached_parts": res.stats["detached_parts"], "reassigned_voxels": res.stats["reassigned_voxels"]}
 
@@ -96,15 +100,18 @@ def main(argv=None) -> None:
             row = run_child(scene, a.resolution, t)
             print(json.dumps(row), flush=True)
             rows.append(row)
-    print("\n| scene | grid | threads | peak B/voxel | budget B/voxel | regions | portals | seconds |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("\n| scene | grid | threads | peak B/voxel | budget B/voxel | peak / budget | regions | portals | seconds |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if "peak_bytes" in r:
             print(f"| {r['scene']} | {'×'.join(map(str, r['shape']))} | {r['threads']} | "
-                  f"{r['bytes_per_voxel']:.1f} | {r['budget_bytes_per_voxel']} | {r['regions']} | "
+                  f"{r['bytes_per_voxel']:.1f} | {r['budget_bytes_per_voxel']} | {r['peak_over_budget']:.2f} | "
+                  f"{r['regions']} | "
                   f"{r['portals']} | {r['seconds']:.2f} |")
         else:
-            print(f"| {r['scene']} | – | – | {r.get('error', 'scene not found')} | | | | |")
+            print(f"| {r['scene']} | – | – | {r.get('error', 'scene not found')} | | | | | |")
+    over = [r["scene"] for r in rows if r.get("peak_over_budget", 0) > 1]
+    print("core.budget bounds the peak on every scene" if not over else f"OVER THE BUDGET: {over}")
 
 
 if __name__ == "__main__":
