@@ -16,14 +16,27 @@ def _mesh_arrays(obj_eval):
     try:
         if me is None or not len(me.polygons):
             return None
-        me.calc_loop_triangles()
-        v = np.empty(len(me.vertices) * 3, np.float64)
+        # a buffer of the property's own type (float32): foreach_get copies it in one block
+        v = np.empty(len(me.vertices) * 3, np.float32)
         me.vertices.foreach_get("co", v)
-        t = np.empty(len(me.loop_triangles) * 3, np.int64)
-        me.loop_triangles.foreach_get("vertices", t)
-        return v.reshape(-1, 3), t.reshape(-1, 3)
+        return v.reshape(-1, 3).astype(np.float64), _triangles(me).reshape(-1, 3).astype(np.int64)
     finally:
         obj_eval.to_mesh_clear()
+
+
+def _triangles(me):
+    """The loop triangles' vertex indices, flat int32. A mesh made only of triangles is its own
+    tessellation, corner by corner, read in one block from its corner-vertex attribute;
+    ``loop_triangles.foreach_get`` reads element by element (0.5 s a million triangles)."""
+    corner = me.attributes.get(".corner_vert") if len(me.loops) == 3 * len(me.polygons) else None
+    if corner is not None and corner.data_type == "INT" and corner.domain == "CORNER":
+        t = np.empty(len(me.loops), np.int32)
+        corner.data.foreach_get("value", t)
+        return t
+    me.calc_loop_triangles()
+    t = np.empty(len(me.loop_triangles) * 3, np.int32)
+    me.loop_triangles.foreach_get("vertices", t)
+    return t
 
 
 def _depsgraph(context, scene, view_layer):

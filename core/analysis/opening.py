@@ -15,6 +15,7 @@ from .parallel import contiguous, resolve_threads, run, slabs
 # 1.7x faster on 524,288). So a 256³ grid (65,536 lines) runs its passes on one thread and
 # a 512³ grid on two. The tests lower it, and _SLAB, to split even tiny grids.
 _MIN_LINES = 1 << 17
+_CACHE_LINES = 1 << 16  # lines swept together on one thread (see _dilate_slab)
 _POS_BITS = 16  # a key is (radius << 16) | position along the swept axis
 _POS_MASK = (1 << _POS_BITS) - 1
 
@@ -144,9 +145,17 @@ def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, overwrite: bool =
     scratch = (np.empty(r2.shape, kdt), np.empty(r2.shape, kdt), np.empty(r2.shape, bool),
                np.empty(r2.shape, bool), np.empty(r2.shape, kdt))
     parts = slabs(r2.shape[1], threads, _MIN_LINES)
-    run([lambda s=s: _dilate_lines(r2[:, s], bits, kdt, out_r[:, s], out_src[:, s],
-                                   [a[:, s] for a in scratch]) for s in parts], threads)
+    run([lambda s=s: _dilate_slab(r2, bits, kdt, out_r, out_src, scratch, s) for s in parts], threads)
     return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
+
+
+def _dilate_slab(r2, bits, kdt, out_r, out_src, scratch, s: slice) -> None:
+    """:func:`_dilate_lines` on the lines ``s``, by pieces of at most :data:`_CACHE_LINES`
+    lines: the arrays of one plane of a piece stay in the core's cache between the calls
+    of a sweep (a 512³ plane of keys is 1 MB; one piece of 65,536 lines is 256 kB)."""
+    for lo in range(s.start, s.stop, _CACHE_LINES):
+        p = slice(lo, min(lo + _CACHE_LINES, s.stop))
+        _dilate_lines(r2[:, p], bits, kdt, out_r[:, p], out_src[:, p], [a[:, p] for a in scratch])
 
 
 def _dilate_lines(r2, bits, kdt, out_r, out_src, scratch) -> None:

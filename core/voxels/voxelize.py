@@ -101,11 +101,15 @@ def voxelize_checked(mesh, origin, size, shape, asked="", extent=None, padding=0
     # in every triangle that uses it
     if not np.isfinite((np.stack([lo, hi]) - origin) / size).all():  # the extremes bound the rest
         raise ValueError("the mesh coordinates overflow at this voxel size; use a larger voxel_size")
-    corners = (corners - origin[:, None, None]) / size - 0.5
+    corners -= origin[:, None, None]  # in place: the same operations, no new (3, 3, m) arrays
+    corners /= size
+    corners -= 0.5
     # each triangle's box on the lattice, per coordinate: first and last centre inside it,
     # and its extent in depth (shared by the three axes)
-    low = np.minimum(np.minimum(corners[:, 0], corners[:, 1]), corners[:, 2])
-    high = np.maximum(np.maximum(corners[:, 0], corners[:, 1]), corners[:, 2])
+    low = np.minimum(corners[:, 0], corners[:, 1])
+    np.minimum(low, corners[:, 2], out=low)
+    high = np.maximum(corners[:, 0], corners[:, 1])
+    np.maximum(high, corners[:, 2], out=high)
     box = (np.ceil(low).astype(np.int64), np.floor(high).astype(np.int64), low, high)
     solid = np.zeros(shape, dtype=bool)
     votes = np.zeros(shape, dtype=np.uint8) if fill else None
@@ -162,7 +166,9 @@ def check_size(resolution=None, voxel_size=None, padding=1, bounds=None):
 
 def mesh_box(mesh):
     """World (lo, hi) corners of the box of the kept triangles."""
-    used = mesh.vertices[np.unique(mesh.triangles)]
+    used = np.zeros(len(mesh.vertices), bool)  # a mask, not np.unique: no sort of 3 m indices
+    used[mesh.triangles.reshape(-1)] = True
+    used = mesh.vertices[used]
     return used.min(axis=0), used.max(axis=0)
 
 

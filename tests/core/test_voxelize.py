@@ -466,7 +466,9 @@ def test_budget_covers_what_the_analysis_allocates():
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert peak / solid.size <= budget.CORE_BYTES_PER_VOXEL
+    # what core.analyze(max_bytes=...) assumes for this grid: per voxel plus the fixed part
+    # (at 96³ the chunked reductions' few MB weigh about 10 bytes a voxel)
+    assert peak <= budget.analysis_bytes(solid.shape, core.analysis.parallel.cpu_count())
 
 
 def test_budget_helpers():
