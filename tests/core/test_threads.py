@@ -81,6 +81,20 @@ def test_threaded_result_matches_the_oracles(tiny_slabs):
     assert n > 140
 
 
+def test_lines_swept_by_small_pieces_give_the_whole_sweep(monkeypatch):
+    """The opening's passes run each thread's lines in pieces (_CACHE_LINES): pieces of one,
+    two and three lines give the result of one piece, on one thread and on three."""
+    cases = [s for _, s in grids.cases(60, seed=35, max_side=9) if s.any()]
+    whole = [core.analyze(s, threads=1) for s in cases]
+    monkeypatch.setattr(core.analysis.opening, "_MIN_LINES", 1)
+    for lines in (1, 2, 3):
+        monkeypatch.setattr(core.analysis.opening, "_CACHE_LINES", lines)
+        for s, w in zip(cases, whole):
+            _same(w, core.analyze(s, threads=1))
+            _same(w, core.analyze(s, threads=3))
+    assert len(cases) > 40
+
+
 def test_a_larger_grid_in_a_few_large_slabs(monkeypatch):
     """A grid of rooms with portals, split as a 512³ grid would be (a few slabs of many lines)."""
     monkeypatch.setattr(core.analysis.opening, "_MIN_LINES", 300)
