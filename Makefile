@@ -99,7 +99,7 @@ test-np2: $(VENV2)/.installed
 ## trimesh, the paper's claims, the resolution sweep (CSV and charts into docs/)
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
-	$(PY) bench/bench_core.py
+	$(PY) bench/bench_core.py --porespy-max 256
 	$(PY) bench/bench_voxelize.py
 	$(PY) bench/claims.py
 	$(PY) bench/sweep.py --out docs

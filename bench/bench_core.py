@@ -398,9 +398,10 @@ def markdown(result) -> str:
              + ", ".join(f"{r['n']}: {r['core']['cpu_seconds']:.2f} / "
                          f"{r['cpp']['distance_cpu'] + r['cpp']['opening_cpu']:.2f}"
                          for r in rows if "cpu_seconds" in r["core"] and "distance_cpu" in r.get("cpp", {})))
-    if rows and all("seconds" in r.get("porespy", {}) for r in rows):
+    with_ps = [r for r in rows if "seconds" in r.get("porespy", {})]
+    if with_ps:
         L.append("- PoreSpy local_thickness vs core total: "
-                 + ", ".join(f"{r['n']}: {r['porespy']['seconds'] / _total(r['core']):.1f}×" for r in rows))
+                 + ", ".join(f"{r['n']}: {r['porespy']['seconds'] / _total(r['core']):.1f}×" for r in with_ps))
     L.append("- core peak bytes per voxel: " + ", ".join(f"{n}: {v:.1f}" for n, v in s["peak_bytes_per_voxel"].items())
              + " (target ≤ 24)")
     if s.get("core_D_vs_scipy_cdt"):
@@ -421,6 +422,8 @@ def main(argv=None):
     ap.add_argument("--json", default=str(ROOT / "bench" / "results_core.json"))
     ap.add_argument("--md", default=str(ROOT / "docs" / "bench_core.md"))
     ap.add_argument("--threads", type=int, default=None, help="core.analyze threads (default: every core)")
+    ap.add_argument("--porespy-max", type=int, default=None,
+                    help="run PoreSpy only up to this size (it takes 4-5 minutes alone at 384)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--grid", help=argparse.SUPPRESS)
     ap.add_argument("--shape", type=int, nargs=3, help=argparse.SUPPRESS)
@@ -444,7 +447,10 @@ def main(argv=None):
     exe_omp = build_reference(openmp=True) if "cpp" in a.peers else None
     t0 = time.time()
     load_at_start = os.getloadavg()
-    rows = [bench_size(n, a.peers, exe, repeat=a.repeat if n < max(SIZES) or len(SIZES) == 1 else 1,
+    def peers_at(n):
+        return [p for p in a.peers if p != "porespy" or a.porespy_max is None or n <= a.porespy_max]
+
+    rows = [bench_size(n, peers_at(n), exe, repeat=a.repeat if n < max(SIZES) or len(SIZES) == 1 else 1,
                        threads=a.threads, exe_omp=exe_omp) for n in SIZES]
     import numpy
     versions = {"python": platform.python_version(), "numpy": numpy.__version__}
