@@ -72,7 +72,9 @@ def measure(scene: str, n: int, threads: int, exe, env=None) -> dict | None:
     row["core"] = json.loads(p.stdout.strip().splitlines()[-1])
     if exe is not None:
         ref = run_reference_measured(exe, grid, row["shape"], work)
-        row["cpp"] = {"seconds": ref["distance"] + ref["opening"], "cpu_seconds": ref["cpu_seconds"]}
+        # its own stage clocks: the process's CPU time would add reading the grid and writing D, Ω, F
+        row["cpp"] = {"seconds": ref["distance"] + ref["opening"],
+                      "cpu_seconds": ref["distance_cpu"] + ref["opening_cpu"]}
     for f in work.iterdir():
         if f.suffix == ".raw":
             f.unlink()
