@@ -100,7 +100,7 @@ test-np2: $(VENV2)/.installed
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py --porespy-max 256
-	$(PY) bench/bench_voxelize.py
+	$(PY) bench/bench_voxelize.py --trimesh-max 256
 	$(PY) bench/claims.py
 	$(PY) bench/sweep.py --out docs
 	$(PY) bench/regions.py

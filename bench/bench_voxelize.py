@@ -154,6 +154,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--resolutions", type=int, nargs="+", default=[256, 512])
     parser.add_argument("--skip-trimesh", action="store_true")
+    parser.add_argument("--trimesh-max", type=int, default=None,
+                        help="run trimesh only up to this resolution (at 512 it runs out of 6 GB after minutes)")
     parser.add_argument("--markdown", type=Path)
     parser.add_argument("--walls", action="store_true", help="only the wall-thickness comparison")
     parser.add_argument("--child", nargs=2, metavar=("MESH", "PITCH"), help=argparse.SUPPRESS)
@@ -186,6 +188,8 @@ def main(argv=None):
                    f"{len(t) / sec:,.0f}", f"{voxels / sec:,.0f}", seal]
             if args.skip_trimesh:
                 row += ["-", "-", "-", "-"]
+            elif args.trimesh_max is not None and res > args.trimesh_max:
+                row += ["-", "-", f"not run (above {args.trimesh_max})", "-"]
             else:
                 tsec, tseal = run_trimesh_child(name, grid.voxel_size)
                 if tsec is None:
