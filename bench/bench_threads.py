@@ -7,7 +7,9 @@ in this order, the core with each thread count, the single-thread C++ reference 
 OpenMP build on every core (bench/bench_core.py builds both), so that the machine's load
 weighs on all of them alike; the load average is recorded before and after each
 repetition. Reported per repetition: seconds of each, the core's speed-up over its own one
-thread run of that repetition, and the ratios core / C++ and core / OpenMP C++. Quote the
+thread run of that repetition, the ratios core / C++ and core / OpenMP C++, and each run's
+CPU use (CPU seconds over wall seconds: 2.0 = both cores busy throughout; on a machine
+others load, a low figure says the threads waited for a core, not that they had no work). Quote the
 least flattering repetition, and the load with it.
 """
 
@@ -33,16 +35,20 @@ def one_repetition(grid, shape, work, threads, exe, exe_omp) -> dict:
     for t in threads:
         r = bench_core.run_child("core", grid, shape, work, t)
         rep[f"core_{t}"] = sum(r["seconds"].values()) if "seconds" in r else None
+        if rep[f"core_{t}"]:  # CPU seconds over wall seconds: 2.0 would be both cores busy all along
+            rep[f"core_{t}_cpu_use"] = r["cpu_seconds"] / rep[f"core_{t}"]
     for name, path, t in (("cpp", exe, 1), ("cpp_omp", exe_omp, os.cpu_count())):
         if path is not None:
             r = bench_core.run_reference_measured(path, grid, shape, work, threads=t)
             rep[name] = r["distance"] + r["opening"] if "distance" in r else None
+            if rep[name]:
+                rep[f"{name}_cpu_use"] = (r["distance_cpu"] + r["opening_cpu"]) / rep[name]
     rep["load_after"] = os.getloadavg()
     one = rep.get(f"core_{threads[0]}")
     for t in threads[1:]:
         if one and rep.get(f"core_{t}"):
             rep[f"speedup_{threads[0]}_to_{t}"] = one / rep[f"core_{t}"]
-    best = min(v for k, v in rep.items() if k.startswith("core_") and v)
+    best = min(rep[f"core_{t}"] for t in threads if rep.get(f"core_{t}"))
     for name in ("cpp", "cpp_omp"):
         if rep.get(name):
             rep[f"core_vs_{name}"] = best / rep[name]

@@ -95,7 +95,9 @@ class AnalysisResult:
         arrays += [a for a in (self.paper_labels, self.leaf_roots)
                    if a is not None and all(a is not b for b in arrays)]
         arrays += [self.__dict__[k] for k in ("forest", "opening_labels") if k in self.__dict__]
-        return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in self.portals)
+        shown = {id(p) for p in self.portals}  # at merge=0 the leaves' portals are the same objects
+        portals = list(self.portals) + [p for p in (self.leaf_portals or ()) if id(p) not in shown]
+        return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in portals)
 
     def region_at(self, point) -> int:
         """Label of the region holding world ``point``, or a clear ValueError if it is outside
