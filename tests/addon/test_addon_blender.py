@@ -435,3 +435,30 @@ def test_thread_preference_reaches_the_core(ajar, addon):
         assert bpy.context.scene.openportals.stats["threads"] == addon.core.analysis.parallel.cpu_count()
     finally:
         prefs.threads = 0
+
+
+def test_gather_reads_the_loop_triangles_of_every_kind_of_mesh(bpy_empty, addon):
+    """All-triangle meshes are read from their corner-vertex attribute in one block; the result
+    is Blender's own tessellation, the same as ``loop_triangles``, for those and for meshes of
+    quads and n-gons (read the slow way)."""
+    import importlib
+    scene_mod = importlib.import_module(addon.__name__ + ".openportals_addon.scene")
+    bpy = bpy_empty
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, location=(0, 0, 0))
+    bpy.ops.mesh.primitive_monkey_add(location=(3, 0, 0))
+    bpy.ops.mesh.primitive_cylinder_add(location=(6, 0, 0))  # quads and two n-gons
+    bpy.ops.mesh.primitive_cube_add(location=(9, 0, 0))
+    bpy.context.active_object.modifiers.new("Triangulate", "TRIANGULATE")
+    dg = bpy.context.evaluated_depsgraph_get()
+    kinds = set()
+    for inst in dg.object_instances:
+        me = inst.object.to_mesh()
+        try:
+            me.calc_loop_triangles()
+            want = np.empty(len(me.loop_triangles) * 3, np.int32)
+            me.loop_triangles.foreach_get("vertices", want)
+            np.testing.assert_array_equal(scene_mod._triangles(me), want)
+            kinds.add(len(me.loops) == 3 * len(me.polygons))
+        finally:
+            inst.object.to_mesh_clear()
+    assert kinds == {True, False}  # both paths ran
