@@ -42,6 +42,9 @@ class AnalysisResult:
         LΩ regions themselves).
     hierarchy : :class:`core.RegionHierarchy` over ``paper_labels``.
     merge : the level ``labels`` is cut at (0 = ``paper_labels``).
+    leaf_portals : tuple of :class:`core.Portal` of ``paper_labels`` (``portals`` at
+        ``merge=0``), from which :func:`core.merge_regions` finds the portals of any level.
+    leaf_regions : tuple of :class:`core.Region`, the region graph of ``paper_labels``.
 
     Notes
     -----
@@ -64,6 +67,8 @@ class AnalysisResult:
     leaf_roots: np.ndarray = field(default=None, repr=False)
     hierarchy: object = field(default=None, repr=False)
     merge: float = 0.0
+    leaf_portals: tuple = field(default=None, repr=False)
+    leaf_regions: tuple = field(default=None, repr=False)
 
     @cached_property
     def forest(self) -> np.ndarray:
@@ -90,7 +95,9 @@ class AnalysisResult:
         arrays += [a for a in (self.paper_labels, self.leaf_roots)
                    if a is not None and all(a is not b for b in arrays)]
         arrays += [self.__dict__[k] for k in ("forest", "opening_labels") if k in self.__dict__]
-        return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in self.portals)
+        shown = {id(p) for p in self.portals}  # at merge=0 the leaves' portals are the same objects
+        portals = list(self.portals) + [p for p in (self.leaf_portals or ()) if id(p) not in shown]
+        return sum(a.nbytes for a in arrays) + sum(p.faces.nbytes for p in portals)
 
     def region_at(self, point) -> int:
         """Label of the region holding world ``point``, or a clear ValueError if it is outside
