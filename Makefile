@@ -5,7 +5,7 @@ VENV2  := .venv-np2
 PY     := $(VENV)/bin/python
 PY2    := $(VENV2)/bin/python
 
-.PHONY: demo test test-main test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup root bench extension clean
+.PHONY: demo test test-main test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup root bench bench-full extension clean
 
 $(VENV)/.installed: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -95,18 +95,26 @@ test-main: $(VENV)/.installed .cache/wheels/.fetched
 test-np2: $(VENV2)/.installed
 	$(PY2) -m pytest -q -p no:cacheprovider tests/core
 
-## bench: every benchmark (installs their own peers): core vs C++/scipy/PoreSpy, voxelizer vs
-## trimesh, the paper's claims, the resolution sweep (CSV and charts into docs/)
+## bench: the benchmarks at their default sizes (installs their own peers; under 15 minutes):
+## core vs C++/scipy/PoreSpy, voxelizer vs trimesh, the paper's claims, the named-space scores,
+## the light portals' fit and renders (CSV, JSON and charts into docs/)
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py --porespy-max 256
 	$(PY) bench/bench_voxelize.py --trimesh-max 256
 	$(PY) bench/claims.py
-	$(PY) bench/sweep.py --merge 0 --out docs
 	$(PY) bench/regions.py
 	$(PY) bench/light_portals_fit.py
 	$(PY) bench/light_portals.py
 	$(PY) bench/light_portals_chart.py
+
+## bench-full: the long runs behind the rest of docs/ (an hour or more): the resolution sweep to 512,
+## the named-space scores under shifts and turns, scaling to 512^3, the whole operator's stages
+bench-full: bench
+	$(PY) bench/sweep.py --merge 0 --out docs
+	$(PY) bench/regions.py --full
+	$(PY) bench/bench_scaling.py
+	$(PY) bench/bench_operator.py
 
 ## extension: one extension zip per platform (with its wheels) in dist/
 extension: $(VENV)/.installed

@@ -141,43 +141,66 @@ def _components(n, portals):
 
 
 class _Tree:
-    """Mutable state while building: node attributes and node-node edges."""
+    """Mutable state while building: node attributes and the edges between live nodes.
+
+    Edges are kept per *slot*: a join keeps the slot of whichever node has more neighbours and
+    moves the other's edges into it, so it costs the smaller node's neighbours, not the larger's
+    (thousands of slivers or border pockets joining one room rebuilt the room's edges each time:
+    the Cornell box at 384 voxels, 39,250 paper regions, spent 3 minutes here). Each edge's
+    ``[passage radius, shared faces]`` list is shared by its two ends.
+    """
 
     def __init__(self, regions, portals, radii):
         n = len(regions)
         self.n = n
         self.r = [0] + [int(g.root_opening) for g in regions]
         self.vol = [0] + [int(g.voxel_count) for g in regions]
-        self.edges = {i: {} for i in range(1, n + 1)}  # node -> {node: [passage, faces]}
+        self._adj = {i: {} for i in range(1, n + 1)}  # slot -> {slot: [passage, faces]}
+        self._slot = list(range(n + 1))  # node -> its slot
+        self._node = list(range(n + 1))  # slot -> the live node that holds it
         for p, rad in zip(portals, radii):
             a, b = p.regions
-            self.edges[a][b] = [rad, int(p.face_count)]
-            self.edges[b][a] = [rad, int(p.face_count)]
+            self._adj[a][b] = self._adj[b][a] = [rad, int(p.face_count)]
         self.alive = set(range(1, n + 1))
         self.steps = []  # (left, right, level)
+
+    def neighbours(self, a) -> dict:
+        """``{node: [passage radius, shared faces]}`` of live node ``a``."""
+        node = self._node
+        return {node[s]: e for s, e in self._adj[self._slot[a]].items()}
+
+    def faces(self, a) -> int:
+        """Faces of all the portals of live node ``a``."""
+        return sum(e[1] for e in self._adj[self._slot[a]].values())
 
     def join(self, a, b, level):
         c = self.n + 1 + len(self.steps)
         self.steps.append((a, b, level))
         self.r.append(max(self.r[a], self.r[b]))
         self.vol.append(self.vol[a] + self.vol[b])
-        merged = {}
-        for src in (a, b):
-            for nb, (rad, faces) in self.edges.pop(src).items():
-                del self.edges[nb][src]
-                if nb in (a, b):
-                    continue
-                cur = merged.setdefault(nb, [0, 0])
-                cur[0], cur[1] = max(cur[0], rad), cur[1] + faces
-        self.edges[c] = merged
-        for nb, e in merged.items():
-            self.edges[nb][c] = list(e)
+        keep, gone = self._slot[a], self._slot[b]
+        if len(self._adj[keep]) < len(self._adj[gone]):
+            keep, gone = gone, keep
+        into, away = self._adj[keep], self._adj.pop(gone)
+        into.pop(gone, None)
+        for s, e in away.items():
+            if s == keep:
+                continue
+            other = self._adj[s]
+            del other[gone]
+            cur = into.get(s)
+            if cur is None:
+                into[s] = other[keep] = e
+            else:
+                cur[0], cur[1] = max(cur[0], e[0]), cur[1] + e[1]
+        self._slot.append(keep)
+        self._node[keep] = c
         self.alive -= {a, b}
         self.alive.add(c)
         return c
 
     def level(self, a, b):
-        rad = self.edges[a][b][0]
+        rad = self._adj[self._slot[a]][self._slot[b]][0]
         top = max(self.r[a], self.r[b], 1)
         return max(0.0, 1.0 - rad / top)
 
@@ -202,10 +225,13 @@ def _merge_slivers(tree, limit_of):
     heapq.heapify(heap)
     while heap:
         vol, a = heapq.heappop(heap)
-        if a not in tree.alive or not tree.edges[a] or vol >= limit_of[a]:
+        if a not in tree.alive or vol >= limit_of[a]:
+            continue
+        nbs = tree.neighbours(a)
+        if not nbs:
             continue
         # most shared faces, then the larger root opening, then the smaller node
-        b = min(tree.edges[a], key=lambda nb: (-tree.edges[a][nb][1], -tree.r[nb], nb))
+        b = min(nbs, key=lambda nb: (-nbs[nb][1], -tree.r[nb], nb))
         c = tree.join(a, b, 0.0)
         limit_of[c] = limit_of[a]
         heapq.heappush(heap, (tree.vol[c], c))
@@ -215,13 +241,15 @@ def _merge_shallow(tree):
     """Step 3 of the rule: passages and recesses join the neighbour they open most widely onto
     (most shared faces), the larger root opening where two tie."""
     def depth(a):  # mean depth behind the portals, in units of the node's own largest ball
-        faces = sum(e[1] for e in tree.edges[a].values())
-        return tree.vol[a] / max(faces, 1) / max(tree.r[a], 1)
+        return tree.vol[a] / max(tree.faces(a), 1) / max(tree.r[a], 1)
 
     for a in sorted(tree.alive, key=lambda a: (depth(a), a)):
-        if a not in tree.alive or not tree.edges[a] or depth(a) >= SHALLOW_DEPTH:
+        if a not in tree.alive or depth(a) >= SHALLOW_DEPTH:
             continue
-        b = min(tree.edges[a], key=lambda nb: (-tree.edges[a][nb][1], -tree.r[nb], nb))
+        nbs = tree.neighbours(a)
+        if not nbs:
+            continue
+        b = min(nbs, key=lambda nb: (-nbs[nb][1], -tree.r[nb], nb))
         tree.join(a, b, 0.0)
 
 
@@ -229,7 +257,7 @@ def _merge_by_passage(tree):
     """Step 4 of the rule: merge along the lowest level, with a lazy priority queue."""
     heap = []
     for a in tree.alive:
-        for b in tree.edges[a]:
+        for b in tree.neighbours(a):
             if a < b:
                 heap.append((tree.level(a, b), a, b))
     heapq.heapify(heap)
@@ -242,7 +270,7 @@ def _merge_by_passage(tree):
             heapq.heappush(heap, (now, a, b))
             continue
         c = tree.join(a, b, lev)
-        for nb in tree.edges[c]:
+        for nb in tree.neighbours(c):
             heapq.heappush(heap, (tree.level(c, nb), min(c, nb), max(c, nb)))
 
 

@@ -255,3 +255,49 @@ def test_the_house_has_its_named_spaces_and_passages():
     for name, point in h.points.items():  # ... and every room is reachable from the living room
         assert reach[tuple(grid.to_voxel(point))], name
     assert not reach[0, 0, 0]  # but the outside is not: the windows are glazed
+
+
+def _naive_joins(regions, portals, radii, pairs):
+    """The tree's joins written plainly: every join builds the new node's edges afresh."""
+    edges = {i: {} for i in range(1, len(regions) + 1)}
+    for p, rad in zip(portals, radii):
+        a, b = p.regions
+        edges[a][b], edges[b][a] = [rad, p.face_count], [rad, p.face_count]
+    c = len(regions)
+    for a, b in pairs:
+        c += 1
+        merged = {}
+        for src in (a, b):
+            for nb, (rad, faces) in edges.pop(src).items():
+                del edges[nb][src]
+                if nb not in (a, b):
+                    cur = merged.setdefault(nb, [0, 0])
+                    cur[0], cur[1] = max(cur[0], rad), cur[1] + faces
+        edges[c] = merged
+        for nb, e in merged.items():
+            edges[nb][c] = list(e)
+    return edges
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_joins_keep_the_edges_of_joining_plainly(seed):
+    """A join keeps the slot of the node with more neighbours (linear, not quadratic, when
+    thousands of slivers join one room): the edges must be those of the plain rebuild."""
+    rng = np.random.default_rng(seed)
+    res = core.analyze(rng.random((12, 12, 12)) < 0.4, merge=0)
+    radii = [int(p.face_count) % 5 for p in res.portals]
+    tree = core.analysis.hierarchy._Tree(res.regions, res.portals, radii)
+    pairs = []
+    while len(tree.alive) > 1:
+        alive = sorted(tree.alive)
+        a = int(rng.choice(alive))
+        nbs = tree.neighbours(a)
+        b = int(rng.choice(sorted(nbs))) if nbs and rng.random() < 0.8 else int(rng.choice(alive))
+        if a == b:
+            continue
+        tree.join(a, b, 0.0)
+        pairs.append((a, b))
+        plain = _naive_joins(res.regions, res.portals, radii, pairs)
+        assert sorted(plain) == sorted(tree.alive)
+        assert all(tree.neighbours(x) == plain[x] for x in tree.alive)
+    assert len(pairs) == len(res.regions) - 1 >= 4
