@@ -103,13 +103,13 @@ bench: $(VENV)/.installed
 	$(PY) bench/bench_core.py --porespy-max 256
 	$(PY) bench/bench_voxelize.py --trimesh-max 256
 	$(PY) bench/claims.py
-	$(PY) bench/regions.py
+	$(PY) bench/regions.py --out out/bench
 	$(PY) bench/light_portals_fit.py
 	$(PY) bench/light_portals.py
 	$(PY) bench/light_portals_chart.py
 
 ## bench-full: the long runs behind the rest of docs/ (an hour or more): the resolution sweep to 512,
-## the named-space scores under shifts and turns, scaling to 512^3, the whole operator's stages
+## the named-space scores under shifts and turns (make bench scores them unmoved, to out/bench), scaling to 512^3, the whole operator's stages
 bench-full: bench
 	$(PY) bench/sweep.py --merge 0 --out docs
 	$(PY) bench/regions.py --full

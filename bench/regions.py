@@ -181,7 +181,7 @@ def load_real(name):
     return None if path is None else read_obj(path)
 
 
-def run_real(res_list, merge, pictures=True):
+def run_real(res_list, merge, pictures=True, out=DOCS):
     """Region counts against resolution on Sponza and OpenArena, and plan views at the finest.
 
     Sealed cavities (6-connected empty spaces under 1 % of the empty volume) are made scene:
@@ -202,7 +202,7 @@ def run_real(res_list, merge, pictures=True):
             print(f"{name} {n}: " + ", ".join(f"{k} {len(r.regions)}" for k, r in labs.items()), flush=True)
         if pictures:
             for lab, res in labs.items():
-                plan(res, os.path.join(DOCS, f"regions_{name}_{lab}.png"))
+                plan(res, os.path.join(out, f"regions_{name}_{lab}.png"))
     return rows
 
 
@@ -345,6 +345,7 @@ def main(argv=None):
     ap.add_argument("--labelings", nargs="+", choices=LABELINGS, help="labelings to compute (default: all)")
     ap.add_argument("--out", default=DOCS, help="folder for regions.csv and regions.md (default: docs)")
     args = ap.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
     t = time.perf_counter()
     full = (64, 96, 128, 192, 256, 384, 512)
     res_list = args.resolutions or (full if args.full else (64, 96, 128, 192))
@@ -360,7 +361,8 @@ def main(argv=None):
                                   done=lambda r: write(kept + r, [], [], given, time.perf_counter() - t, args.out))
     merges = run_merges(args.merges, (64, 96, 128) if not args.full else (64, 96, 128, 192, 256),
                         args.scenes) if args.merges else []
-    real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge)
+    real = [] if args.no_real else run_real((64, 96, 128, 192, 256) if args.full else (64, 96, 128), args.merge,
+                                             out=args.out)
     write(rows, merges, real, given, time.perf_counter() - t, args.out)
     print(markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
                                    "separated", "dust", "regions")))
