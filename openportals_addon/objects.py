@@ -162,16 +162,29 @@ def remove_collection(name=COLLECTION):
 
 #: Colours of the region overlay. Blender's default Solid viewport colours a face by its
 #: material's viewport colour, not by attributes, so the overlay carries one material per colour
-#: of the palette (region ``r`` takes colour ``(r - 1) % OVERLAY_COLOURS + 1``) as well as the
-#: colour attributes that renders and Material Preview show; both agree.
+#: of the palette as well as the colour attributes that renders and Material Preview show; both
+#: agree. The regions take the palette's colours by size, largest first (its consecutive colours
+#: are 137.5 degrees of hue apart), so the rooms one sees never share a hue with each other
+#: while small sealed pockets use the later colours.
 OVERLAY_COLOURS = 48
 
 
-def region_palette(count):
-    """(count + 1, 4) linear RGBA per region label (row 0: no region), cycling the palette."""
-    palette = core.io.region_colours_linear(OVERLAY_COLOURS)
-    slot = np.r_[0, (np.arange(count) % OVERLAY_COLOURS) + 1]
-    return palette[slot]
+def region_slots(regions):
+    """(labels + 1,) palette slot per region label (0: no region): 1 for the largest region,
+    2 for the next, ..., cycling after :data:`OVERLAY_COLOURS`."""
+    count = np.zeros(len(regions) + 1, np.int64)
+    for g in regions:
+        count[g.label] = g.voxel_count
+    order = np.lexsort((np.arange(1, len(count)), -count[1:])) + 1  # largest first, then label
+    slots = np.zeros(len(count), np.int64)
+    slots[order] = np.arange(len(order)) % OVERLAY_COLOURS + 1
+    return slots
+
+
+def region_palette(regions):
+    """(slots, colours): :func:`region_slots` and the (labels + 1, 4) linear RGBA of each label."""
+    slots = region_slots(regions)
+    return slots, core.io.region_colours_linear(OVERLAY_COLOURS)[slots]
 
 
 def _overlay_materials(me, made):
@@ -182,7 +195,7 @@ def _overlay_materials(me, made):
         me.materials.append(mat)
 
 
-def _overlay(extraction, root, made, colors):
+def _overlay(extraction, root, made, slots, colors):
     """The region overlay: each scene-voxel face coloured by the region of the empty voxel it faces."""
     op = extraction.overlay_polygons
     me = _mesh(OVERLAY, op, made)
@@ -194,7 +207,7 @@ def _overlay(extraction, root, made, colors):
     me.color_attributes.render_color_index = me.color_attributes.active_color_index
     # Emission keeps the colours readable inside closed rooms lit by nothing.
     _overlay_materials(me, made)
-    me.polygons.foreach_set("material_index", ((op.group - 1) % OVERLAY_COLOURS).astype(np.int32))
+    me.polygons.foreach_set("material_index", (slots[op.group] - 1).astype(np.int32))
     ov = _object(OVERLAY, me, root, made, "overlay")
     ov["regions"] = len(extraction.regions)
     return ov
@@ -245,8 +258,8 @@ def build(scene, extraction):
         pcoll = made.add(bpy.data.collections.new(PORTALS + " (new)"))
         pcoll[TAG] = "collection"
         root.children.link(pcoll)
-        colors = region_palette(len(extraction.regions))
-        _overlay(extraction, root, made, colors)
+        slots, colors = region_palette(extraction.regions)
+        _overlay(extraction, root, made, slots, colors)
         _portal_objects(extraction, pcoll, made, colors)
         root["stats"] = json.dumps(extraction.stats)
     except BaseException:

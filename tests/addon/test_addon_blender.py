@@ -48,7 +48,8 @@ def test_extract_defaults_make_portals_and_overlay(ajar):
     me.attributes["region_color"].data.foreach_get("color", attr_colours)
     np.testing.assert_allclose(solid, attr_colours.reshape(-1, 4), atol=1e-6)
     assert len(np.unique(np.round(solid, 3), axis=0)) == len(np.unique(slots)) >= 2
-    assert np.array_equal(slots, (regions - 1) % len(me.materials))
+    pairs = set(zip(regions.tolist(), slots.tolist()))  # one colour per region, distinct ones
+    assert len(pairs) == len(np.unique(regions)) == len(np.unique(slots))
 
     portals = bpy.data.collections["OpenPortals Portals"].objects
     assert len(portals) == st["portals"]
@@ -462,3 +463,19 @@ def test_gather_reads_the_loop_triangles_of_every_kind_of_mesh(bpy_empty, addon)
         finally:
             inst.object.to_mesh_clear()
     assert kinds == {True, False}  # both paths ran
+
+
+def test_overlay_colours_go_to_the_largest_regions_first(addon):
+    """The palette's consecutive colours are far apart in hue: the largest regions take them in
+    order (ties by label), and the palette cycles after its last colour."""
+    import importlib
+    from types import SimpleNamespace as R
+    objects = importlib.import_module(addon.__name__ + ".openportals_addon.objects")
+    regions = [R(label=1, voxel_count=5), R(label=2, voxel_count=900), R(label=3, voxel_count=40),
+               R(label=4, voxel_count=900)]
+    assert objects.region_slots(regions).tolist() == [0, 4, 1, 3, 2]
+    many = [R(label=i, voxel_count=1000 - i) for i in range(1, objects.OVERLAY_COLOURS + 3)]
+    slots = objects.region_slots(many)
+    assert slots[1:].tolist() == [i % objects.OVERLAY_COLOURS + 1 for i in range(len(many))]
+    got_slots, colours = objects.region_palette(regions)
+    assert np.array_equal(got_slots, objects.region_slots(regions)) and colours.shape == (5, 4)
