@@ -106,15 +106,24 @@ def operator_running():
     return False
 
 
+def set_hidden(hidden):
+    """Hide (or show again) the ceiling-like objects of OPENPORTALS_GUI_HIDE in the viewport.
+
+    The add-on reads the visible meshes: a ceiling hidden while it extracts is no ceiling, and
+    the rooms open to the sky join the outside. So the view hides it, the extraction does not.
+    """
+    for ob in bpy.context.scene.objects:
+        if ob.name in HIDE:
+            ob.hide_set(hidden)
+
+
 def frame_scene(area):
     """Look at the meshes from above at an angle, with the ceiling-like objects hidden."""
     import math
 
     from mathutils import Euler, Vector
 
-    for ob in bpy.context.scene.objects:
-        if ob.name in HIDE:
-            ob.hide_set(True)
+    set_hidden(True)
     pts = [ob.matrix_world @ Vector(c) for ob in bpy.context.scene.objects
            if ob.type == "MESH" and ob.visible_get() for c in ob.bound_box]
     if not pts:
@@ -123,6 +132,16 @@ def frame_scene(area):
     hi = Vector([max(p[i] for p in pts) for i in range(3)])
     r3d = area.spaces.active.region_3d
     r3d.view_perspective = "PERSP"
+    if os.environ.get("OPENPORTALS_GUI_VIEW") == "inside":
+        # from inside, near the -x end at two fifths of the height, along +x to the middle: the
+        # first room's walls and, through the door, the next room's
+        size = hi - lo
+        eye = Vector((lo.x + 0.12 * size.x, (lo.y + hi.y) / 2, lo.z + 0.4 * size.z))
+        target = Vector(((lo.x + hi.x) / 2, eye.y, eye.z))
+        r3d.view_rotation = Euler((math.radians(90), 0, math.radians(-90))).to_quaternion()
+        r3d.view_location = target
+        r3d.view_distance = (target - eye).length
+        return
     r3d.view_rotation = Euler((math.radians(45), 0, math.radians(20))).to_quaternion()
     # Centre a little to the right so the scene sits left of the open sidebar.
     right = r3d.view_rotation @ Vector((1.0, 0.0, 0.0))
@@ -174,6 +193,8 @@ def step():
             if MODE != "cancel":  # the viewport before: the grey scene, for the colour check
                 report["grab_before"] = grab(os.path.join(OUT, "before.png"))
                 report["shading"] = [area.spaces.active.shading.type, area.spaces.active.shading.color_type]
+            if MODE != "cancel":  # hidden for the view only: the extraction takes the closed rooms
+                set_hidden(False)
             module, name = OPERATOR.split(".")
             op = getattr(getattr(bpy.ops, module), name)
             with bpy.context.temp_override(window=window, area=area, region=region):
@@ -216,6 +237,7 @@ def step():
             log(f"{OPERATOR} done after {time.monotonic() - state['operator_started']:.1f} s")
             report["objects_after"] = len(bpy.data.objects)
             log(f"objects: {report['objects_before']} before, {report['objects_after']} after")
+            set_hidden(True)
             redraw()
             state["step"] = 4
             return 2.0  # let the panel show the result

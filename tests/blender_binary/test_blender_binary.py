@@ -147,7 +147,8 @@ def test_gui_under_xvfb(blender_root, installed_user, two_rooms_blend, tmp_path)
     proc = blender_root.run(
         "xvfb-run", "-a", "-s", "-screen 0 1280x800x24 +extension GLX", "blender", two_rooms_blend,
         "--python", HERE / "gui_smoke.py", "--", out,
-        user_resources=installed_user, timeout=240, check=False, OPENPORTALS_MODULE=MODULE)
+        user_resources=installed_user, timeout=240, check=False, OPENPORTALS_MODULE=MODULE,
+        OPENPORTALS_GUI_VIEW="inside")  # from inside the first room: its walls and the next room's
     report_path = out / "gui_report.json"
     assert report_path.is_file(), f"no report (exit {proc.returncode})\n{proc.stdout[-6000:]}\n{proc.stderr[-6000:]}"
     report = json.loads(report_path.read_text())
