@@ -138,8 +138,9 @@ def find_openings(context, scene=None, min_size=None, **overrides):
     ``border="empty"`` (the remembered one if nothing changed). ``overrides`` are
     :class:`core.Settings` keywords (the command line's)."""
     scene = scene or context.scene
-    ex, _, _ = session.current(context, scene, **{"border": "empty", **overrides})
-    return core.light_portals(ex.analysis, min_size=min_size), ex.grid
+    ex, vertices, triangles = session.current(context, scene, **{"border": "empty", **overrides})
+    rays = session.ray_scene(vertices, triangles)  # each rectangle is snapped to the walls
+    return core.light_portals(ex.analysis, min_size=min_size, mesh=rays), ex.grid
 
 
 def make_light_portals(context, scene=None, min_size=None, **overrides):

@@ -20,12 +20,12 @@ AROUND = 4  # ... and its two sides do not meet within this many voxels around i
 class _Slices:
     """4-connected components of the empty pixels of grid slices, computed when first asked."""
 
-    def __init__(self, empty):
-        self.empty = empty
-        self._cache = {}
+    def __init__(self, empty, lab=None):
+        self.empty, self.lab = empty, lab
+        self._cache, self._regions = {}, {}
 
     def get(self, axis, s):
-        """(labels 2-D, area per label, touches-border per label) of slice ``s`` across ``axis``."""
+        """(labels 2-D, area per label, touches the grid's border per label) of slice ``s`` across ``axis``."""
         key = (axis, s)
         if key not in self._cache:
             sl = np.ascontiguousarray(np.take(self.empty, s, axis=axis))
@@ -33,15 +33,31 @@ class _Slices:
             area = np.bincount(lab.ravel())
             edge = np.zeros(len(area), bool)
             edge[np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]])] = True
+            if s in (0, self.empty.shape[axis] - 1):
+                edge[:] = True  # the grid's first or last slice: all of it is on the grid's border
             edge[0] = False
             self._cache[key] = (lab, area, edge)
         return self._cache[key]
 
-    def section(self, axis, s, pix):
-        """Components of slice ``s`` meeting pixels ``pix`` (2, n): (ids, area, touches border)."""
+    def regions(self, axis, s):
+        """Region label of each component of slice ``s`` (one pixel's; 0 for the scene)."""
+        key = (axis, s)
+        if key not in self._regions:
+            lab2 = self.get(axis, s)[0]
+            rep = np.zeros(len(self.get(axis, s)[1]), self.lab.dtype)
+            rep[lab2.ravel()] = np.take(self.lab, s, axis=axis).ravel()
+            rep[0] = 0
+            self._regions[key] = rep
+        return self._regions[key]
+
+    def section(self, axis, s, pix, rep=None, keep=None):
+        """Components of slice ``s`` meeting pixels ``pix`` (2, n): (ids, area, touches border);
+        with ``keep`` only those whose region (``rep``: per component) it marks."""
         lab, area, edge = self.get(axis, s)
         ids = np.unique(lab[pix[0], pix[1]])
         ids = ids[ids > 0]
+        if keep is not None:
+            ids = ids[keep[rep[ids]]]
         return ids, int(area[ids].sum()), bool(edge[ids].any())
 
 
@@ -49,10 +65,12 @@ def _lateral(axis):
     return [b for b in range(3) if b != axis]
 
 
-def _sections(slices, vox, shape):
+def _sections(slices, vox, shape, keep=None):
     """Sections near a cluster, narrowest first: (area, axis, slice, component ids).
 
-    Only sections that meet the cluster's footprint and do not touch the grid's border count.
+    Only sections that meet the cluster's footprint and do not touch the grid's border count,
+    and with ``keep`` (bool per region label) only components in those regions: the empty
+    space the cluster is in, not a sealed hollow inside a wall that the footprint crosses.
     """
     lo, hi = vox.min(0), vox.max(0)
     margin = int((hi - lo).max()) + 2
@@ -61,7 +79,10 @@ def _sections(slices, vox, shape):
         b, c = _lateral(axis)
         pix = np.unique(vox[:, [b, c]], axis=0).T
         for s in range(max(0, lo[axis] - margin), min(shape[axis], hi[axis] + margin + 1)):
-            ids, area, edge = slices.section(axis, s, pix)
+            if keep is None:
+                ids, area, edge = slices.section(axis, s, pix)
+            else:
+                ids, area, edge = slices.section(axis, s, pix, slices.regions(axis, s), keep)
             if area and not edge:
                 out.append((area, axis, s, ids))
     out.sort(key=lambda x: x[:3])
@@ -71,8 +92,9 @@ def _sections(slices, vox, shape):
 class OpeningScene:
     """What measuring an opening needs: labels, slices, which labels and voxels are the world."""
 
-    def __init__(self, lab, empty, is_ext, outside, origin, vs):
-        self.lab, self.slices, self.is_ext, self.outside = lab, _Slices(empty), is_ext, outside
+    def __init__(self, lab, empty, is_ext, outside, origin, vs, space=None):
+        self.lab, self.slices, self.is_ext, self.outside = lab, _Slices(empty, lab), is_ext, outside
+        self.space = space  # per region label: its connected empty space (None: all one)
         self.origin, self.vs = origin, vs
 
     def meets_world(self, axis, t, ids, edge):
@@ -111,11 +133,22 @@ def _walk(sc, axis, s, pix, n):
             return side  # blocked: a dead end, not an opening
         if area >= WIDENS * area0:
             side.open, side.wide = True, t
-            side.world = sc.meets_world(axis, t, ids, edge) and (
-                sc.outside is not None or _world_share(sc, axis, t, side.pix) > 0.5)
+            side.world = _is_world(sc, axis, t, ids, edge, side.pix)
+            if not side.world:  # a wall's face on a voxel boundary (a tie) widens the hole one
+                u = t + step    # slice early, into its ragged voxels: the world may be the next
+                if u < 0 or u >= sc.lab.shape[axis]:
+                    side.world = sc.outside is None
+                else:
+                    nxt = sc.slices.section(axis, u, side.pix)
+                    side.world = bool(nxt[1]) and _is_world(sc, axis, u, nxt[0], nxt[2], side.pix)
             return side
         side.last, side.pix = t, np.nonzero(np.isin(sc.slices.get(axis, t)[0], ids))
     return side
+
+
+def _is_world(sc, axis, t, ids, edge, pix):
+    """Whether the section ``ids`` of slice ``t`` (seen from pixels ``pix``) is the world."""
+    return sc.meets_world(axis, t, ids, edge) and (sc.outside is not None or _world_share(sc, axis, t, pix) > 0.5)
 
 
 def _world_share(sc, axis, t, pix):
@@ -208,7 +241,11 @@ def _separates(sc, axis, s, sec, hi, lo):
 
 
 def _opening(sc, axis, s, ids):
-    """Measure the opening found at section ``ids`` of slice ``s``: (kind, rect, regions) or None."""
+    """Measure the opening found at section ``ids`` of slice ``s``, or None.
+
+    Returns (kind, rect, regions, (tunnel, face)): the tunnel's extent along ``axis`` and the
+    side the wall's face at the rectangle's plane looks to, for :mod:`core.lights.snap`.
+    """
     sec = np.isin(sc.slices.get(axis, s)[0], ids)
     if _walled(np.take(sc.slices.empty, s, axis=axis), sec) < WALLED:
         return None  # a gap between objects standing in a room (table legs), not a hole in a wall
@@ -230,13 +267,45 @@ def _opening(sc, axis, s, ids):
         # A window: on the wall's inner face (it lies in the wall's last voxel, as a jamb's
         # does), sized by the narrowest section (the least leaky). A shaft deeper than it is
         # wide (a court open to the sky): at its mouth, where the world comes in, sized there.
-        end, sec_pix = inner, pix
+        end, sec_pix = inner, _tightest(sc, axis, lo, hi, pix)
         if abs(hi.last - lo.last) + 1 > min(np.ptp(pix[0]), np.ptp(pix[1])) + 1:
             end, sec_pix = outer, outer.pix
         rect = _rectangle(axis, end.last + 0.5, sec_pix, sc.origin, sc.vs, inward)
-        return "exterior", rect, (label(inner), label(outer))
-    rect = _rectangle(axis, (hi.last + lo.last + 1) / 2, pix, sc.origin, sc.vs, 1)
-    return "interior", rect, (label(lo), label(hi))
+        face = inward if end is inner else -inward  # the side the wall's face at the plane looks to
+        tunnel = _tunnel(sc, axis, lo, hi) if end is inner else _mouth(sc, axis, end)
+        return "exterior", rect, (label(inner), label(outer)), (tunnel, face)
+    rect = _rectangle(axis, (hi.last + lo.last + 1) / 2, _tightest(sc, axis, lo, hi, pix), sc.origin, sc.vs, 1)
+    return "interior", rect, (label(lo), label(hi)), (_tunnel(sc, axis, lo, hi), 0)
+
+
+def _tightest(sc, axis, lo, hi, pix):
+    """Of the tunnel's slices, the section (pixels) with the smallest bounding box.
+
+    Where a wall's face lies on a voxel boundary (a tie), its slice of voxels is ragged and its
+    section reaches into the gaps; the slices inside the wall are clean.
+    """
+    best, best_area = pix, np.inf
+    for t in range(min(lo.last, hi.last), max(lo.last, hi.last) + 1):
+        ids, area, _ = sc.slices.section(axis, t, pix)
+        if not area:
+            continue
+        sec = np.nonzero(np.isin(sc.slices.get(axis, t)[0], ids))
+        box = (np.ptp(sec[0]) + 1) * (np.ptp(sec[1]) + 1)
+        if box < best_area:
+            best, best_area = sec, box
+    return best
+
+
+def _tunnel(sc, axis, lo, hi):
+    """World coordinates along ``axis`` of the centres of the tunnel's first and last slices."""
+    return tuple(float(sc.origin[axis] + sc.vs * (k + 0.5)) for k in (lo.last, hi.last))
+
+
+def _mouth(sc, axis, end):
+    """A shaft's mouth, where its rectangle is sized: the centre of its last slice (a roof that
+    slopes into a court narrows below it, so no deeper slice counts)."""
+    x = float(sc.origin[axis] + sc.vs * (end.last + 0.5))
+    return x, x
 
 
 def gather_openings(sc, clusters, shape, centres, tries=64):
@@ -249,7 +318,11 @@ def gather_openings(sc, clusters, shape, centres, tries=64):
     found = {}
     for vox, pidx in clusters:
         keys = []
-        for _, axis, s, ids in _sections(sc.slices, vox, shape)[:tries]:
+        keep = None
+        if sc.space is not None:
+            keep = np.isin(sc.space, np.unique(sc.space[sc.lab[vox[:, 0], vox[:, 1], vox[:, 2]]]))
+            keep[0] = False
+        for _, axis, s, ids in _sections(sc.slices, vox, shape, keep)[:tries]:
             for i in ids:  # each component of the section is one opening
                 key = (axis, s, int(i))
                 if key not in found:

@@ -30,7 +30,9 @@ import cc3d
 import numpy as np
 
 from ..voxels.grid import border_values
+from ..voxels.raytrace import RayScene
 from .openings import OpeningScene, gather_openings
+from .snap import snap_rectangle
 
 
 @dataclass(frozen=True)
@@ -147,8 +149,44 @@ def _clusters(shape, portals, chosen):
     return [(vox[ids == c], sorted(p)) for c, p in sorted(out.items())]
 
 
+def _snapped(rays, r, tunnel, face, vs):
+    """Rectangle ``r`` snapped to the triangles (:func:`core.lights.snap.snap_rectangle`)."""
+    c, half = snap_rectangle(rays, r.axis, r.centre, np.abs(r.u) + np.abs(r.v), tunnel, face, vs)
+    u, v = (np.where(w != 0, np.sign(w) * half, 0.0) for w in (r.u, r.v))
+    return LightPortal(c, r.normal, u, v, float(4 * np.linalg.norm(u) * np.linalg.norm(v)), r.axis,
+                       r.portals, r.regions)
+
+
+def _spaces(top, portals):
+    """Per region label, its connected empty space: regions joined by portals (union-find)."""
+    parent = np.arange(top)
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for p in portals:
+        a, b = (find(int(r)) for r in p.regions)
+        if a != b:
+            parent[max(a, b)] = min(a, b)
+    return np.array([find(x) for x in range(top)])
+
+
+def _ray_scene(mesh):
+    if mesh is None or isinstance(mesh, RayScene):
+        return mesh
+    if isinstance(mesh, tuple) and len(mesh) == 2:
+        return RayScene(*mesh)
+    if hasattr(mesh, "vertices") and hasattr(mesh, "triangles"):
+        return RayScene(mesh.vertices, mesh.triangles)
+    raise ValueError("mesh must be the scene's triangles: a core Mesh, a (vertices, triangles) pair "
+                     f"or a RayScene; got {type(mesh).__name__}")
+
+
 def light_portals_of_labels(labels, solid, portals, origin, voxel_size, *, min_size=None,
-                            exterior=None) -> LightPortals:
+                            exterior=None, mesh=None) -> LightPortals:
     """One rectangle per opening of the interior to the world, and per opening between rooms.
 
     Parameters
@@ -162,6 +200,10 @@ def light_portals_of_labels(labels, solid, portals, origin, voxel_size, *, min_s
     exterior : None (the regions touching the grid's border are the world: ``border="empty"``
         with padding air around the scene), a collection of region labels, or a boolean
         array like ``solid`` that is True in the world outside.
+    mesh : None, or the scene's triangles the grid was voxelized from (a core ``Mesh``, a
+        ``(vertices, triangles)`` pair or a ``RayScene``): each rectangle is then snapped to
+        the surfaces (:mod:`core.lights.snap`: edges and plane where rays in the hole meet the
+        jambs and the wall, at most a voxel from the voxel fit).
 
     Returns
     -------
@@ -191,8 +233,8 @@ def light_portals_of_labels(labels, solid, portals, origin, voxel_size, *, min_s
     [([1.25, 3.5, 3.5], [1.0, 0.0, 0.0], (2.5, 2.5))]
     """
     lab, sol, origin, vs, size = _check(labels, solid, origin, voxel_size, min_size)
+    rays = _ray_scene(mesh)
     is_ext, outside = _exterior(lab, exterior)
-    sc = OpeningScene(lab, ~sol & (lab > 0), is_ext, outside, origin, vs)
     ext_int, int_int, centres = [], [], {}
     for i, p in enumerate(portals):
         a, b = (int(r) for r in p.regions)
@@ -201,22 +243,32 @@ def light_portals_of_labels(labels, solid, portals, origin, voxel_size, *, min_s
                              "pass the labels and portals of the same analysis")
         (ext_int if is_ext[a] != is_ext[b] else int_int if not is_ext[a] else []).append(i)
         centres[i] = origin + vs * (p.faces[:, :3].mean(0) + 0.5)
+    sc = OpeningScene(lab, ~sol & (lab > 0), is_ext, outside, origin, vs, _spaces(len(is_ext), portals))
     found = gather_openings(sc, _clusters(lab.shape, portals, ext_int) + _clusters(lab.shape, portals, int_int),
                     lab.shape, centres)
     out = {"exterior": [], "interior": []}
     skipped = 0
+    fits = {}
     for key, (hit, pidx) in sorted(found.items()):
         if hit is None:
             continue
-        kind, (centre, normal, u, v), regions = hit
+        kind, (centre, normal, u, v), regions, fit = hit
         lp = LightPortal(centre, normal, u, v, float(4 * np.linalg.norm(u) * np.linalg.norm(v)),
                          key[0], tuple(sorted(pidx)), regions)
         if min(lp.size) < size - 1e-9:
             skipped += 1
             continue
         out[kind].append(lp)
-    return LightPortals(tuple(_dedupe(out["exterior"], vs, worldward=True)), tuple(_dedupe(out["interior"], vs)),
-                        tuple(int(x) for x in np.flatnonzero(is_ext)), skipped)
+        fits[_key(lp)] = fit
+    # one rectangle per hole is chosen on the voxel fits (planes on the voxel lattice), then snapped
+    ext, inter = _dedupe(out["exterior"], vs, worldward=True), _dedupe(out["interior"], vs)
+    if rays is not None:
+        ext, inter = ([_snapped(rays, r, *fits[_key(r)], vs) for r in rs] for rs in (ext, inter))
+    return LightPortals(tuple(ext), tuple(inter), tuple(int(x) for x in np.flatnonzero(is_ext)), skipped)
+
+
+def _key(r):
+    return tuple(np.concatenate([r.centre, r.u, r.v]).tolist())
 
 
 def _inside(point, r):
@@ -250,15 +302,16 @@ def _dedupe(rects, vs, worldward=False):
     return sorted(kept, key=lambda r: -r.area)
 
 
-def light_portals(result, *, min_size=None, exterior=None) -> LightPortals:
+def light_portals(result, *, min_size=None, exterior=None, mesh=None) -> LightPortals:
     """The openings of an analysis (:class:`core.AnalysisResult`, best with ``border="empty"``
     and padding air around the scene) as world rectangles: :func:`light_portals_of_labels` on
     the paper's regions (``merge=0``: merged regions can join a room to the air outside its
-    window), their portals and the result's grid."""
+    window), their portals and the result's grid; with ``mesh`` (the triangles voxelized)
+    snapped to the surfaces."""
     if result.merge:
         from ..analysis.pipeline import merge_regions
 
         result = merge_regions(result, 0)
     g = result.grid
     return light_portals_of_labels(result.labels, g.solid, result.portals, g.origin, g.voxel_size,
-                                   min_size=min_size, exterior=exterior)
+                                   min_size=min_size, exterior=exterior, mesh=mesh)
