@@ -12,6 +12,7 @@ from bpy.props import BoolProperty, StringProperty
 
 from .. import core
 from . import objects, session
+from . import scene as scene_mod
 
 
 class Refused(Exception):
@@ -40,6 +41,7 @@ def finish(scene, extraction, info, key):
     """Main-thread part after the computation: all Blender data at once; returns the stats."""
     stats = dict(extraction.stats)
     stats["objects"] = len(info["objects"])
+    stats["hidden"] = scene_mod.hidden_message(info.get("hidden", []))
     t = time.perf_counter()
     objects.build(scene, extraction)
     stats["seconds"]["blender_data"] = round(time.perf_counter() - t, 4)
@@ -64,7 +66,8 @@ def summary(stats):
     sealed = f" ({stats['sealed_regions']} sealed)" if stats.get("sealed_regions") else ""
     text = (f"OpenPortals: {stats['regions']} regions{sealed}, {stats['portals']} portals on a "
             f"{s[0]}x{s[1]}x{s[2]} grid in {stats['seconds']['total']:.2f} s")
-    return text + (f"; {stats['skipped']}" if stats.get("skipped") else "")
+    text += f"; {stats['skipped']}" if stats.get("skipped") else ""
+    return text + (f"; {stats['hidden']}" if stats.get("hidden") else "")
 
 
 class OPENPORTALS_OT_extract(bpy.types.Operator):
@@ -85,10 +88,11 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
         progress = _progress_printer if bpy.app.background else None
         try:
             with reporting(self):
-                ex = extract_scene(context, progress=progress)
+                extract_scene(context, progress=progress)
         except Refused:
             return {"CANCELLED"}
-        self.report({"WARNING"} if ex.stats["skipped"] else {"INFO"}, summary(ex.stats))
+        stats = context.scene.openportals.stats  # the extraction's, with what the scene left out
+        self.report({"WARNING"} if stats["skipped"] or stats.get("hidden") else {"INFO"}, summary(stats))
         return {"FINISHED"}
 
     def invoke(self, context, event):
@@ -157,7 +161,7 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
                 stats = finish(context.scene, job.result, self._info, self._key)
         except Refused:
             return {"CANCELLED"}
-        self.report({"WARNING"} if stats["skipped"] else {"INFO"}, summary(stats))
+        self.report({"WARNING"} if stats["skipped"] or stats.get("hidden") else {"INFO"}, summary(stats))
         return {"FINISHED"}
 
 

@@ -112,8 +112,20 @@ def gather(context, scene=None, view_layer=None, settings=None):
             f"{'are' if n != 1 else 'is'} hidden, excluded from view layer '{view_layer.name}', or have no faces")
     v = np.concatenate(vs)
     t = np.concatenate(ts)
-    info = {"objects": sorted(names), "vertices": int(len(v)), "triangles": int(len(t))}
+    # hidden in the viewport (H) but rendered: left out, and the user is told (a hidden ceiling
+    # is no ceiling, so the rooms under it open to the sky)
+    hidden = sorted(o.name for o in candidates if o.hide_get(view_layer=view_layer) and not o.hide_render)
+    info = {"objects": sorted(names), "vertices": int(len(v)), "triangles": int(len(t)), "hidden": hidden}
     return v, t, info
+
+
+def hidden_message(names):
+    """'' or a sentence for the info area: the rendered meshes hidden in the viewport, left out."""
+    if not names:
+        return ""
+    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    return (f"{len(names)} mesh{'es' if len(names) != 1 else ''} hidden in the viewport but rendered "
+            f"left out ({shown}): a hidden wall or ceiling is an opening here; unhide (Alt+H) to include")
 
 
 def bounds_of(settings):

@@ -156,6 +156,13 @@ def test_depsgraph_modifiers_instances_hidden(ajar, addon):
     hidden.hide_set(True)
     bpy.ops.openportals.extract()
     assert scene.openportals.stats["triangles"] == base
+    # ... and the user is told: hidden in the viewport but rendered, left out (a hidden ceiling)
+    assert "1 mesh hidden in the viewport" in scene.openportals.stats["hidden"]
+    assert "Hidden" in scene.openportals.stats["hidden"]
+    hidden.hide_render = True  # hidden from the render too: nothing to say
+    bpy.ops.openportals.extract()
+    assert scene.openportals.stats["hidden"] == ""
+    hidden.hide_render = False
     # modifiers are applied: an array of 3 adds 3 boxes
     hidden.hide_set(False)
     mod = hidden.modifiers.new("arr", "ARRAY")
