@@ -14,7 +14,8 @@ data, in the order it flows:
 - :mod:`core.rays` - Section 4: routes, :func:`sample_rays` (local or through portals, with
   solid-angle pdfs), :func:`trace_outcomes`, :func:`check_passage`;
 - :mod:`core.lights` - the openings to the world as rectangles for a renderer's light
-  portals (:func:`light_portals`);
+  portals (:func:`light_portals`; :func:`extract_light_portals` from the triangles, in
+  the frame of a building not square to the world's axes);
 - :mod:`core.io` - polygons in world units, PLY, the JSON region graph, pictures;
 - :mod:`core.scenes` - the sample scenes as plain arrays.
 
@@ -49,7 +50,8 @@ from .analysis import (
 )
 from .budget import estimate_bytes, suggest_resolution
 from .extract import Cancelled, Extraction, Job, extract
-from .lights import LightPortal, LightPortals, light_portals
+from .lighting import extract_light_portals
+from .lights import LightPortal, LightPortals, light_portals, wall_frame
 from .rays import (
                        OUTCOMES,
                        PassageClosedWarning,
@@ -79,7 +81,7 @@ __all__ = [
     "OUTCOMES", "PassageClosedWarning", "RayOutcomes", "Rays", "ShadowWarning", "check_passage",
     "reaches_box", "route", "sample_rays", "trace_outcomes",
     # light portals
-    "LightPortal", "LightPortals", "light_portals",
+    "LightPortal", "LightPortals", "extract_light_portals", "light_portals", "wall_frame",
     # the pipeline
     "Cancelled", "Extraction", "Job", "Settings", "budget", "estimate_bytes", "extract", "scenes",
     "suggest_resolution",

@@ -71,7 +71,7 @@ class Extraction:
         return self.analysis.regions
 
 
-def _grid(mesh: Mesh, settings: Settings) -> VoxelGrid:
+def settings_grid(mesh: Mesh, settings: Settings) -> VoxelGrid:
     """Voxelize ``mesh`` as ``settings`` ask, refusing grids over the budget before allocating."""
     s = settings
     resolution = None if s.voxel_size is not None else s.resolution
@@ -103,7 +103,7 @@ def extract_stages(vertices, triangles, settings: Settings | None = None):
     yield "voxelize", 0.0
     t = time.perf_counter()
     mesh = clean_mesh(vertices, triangles)
-    grid = _grid(mesh, settings)
+    grid = settings_grid(mesh, settings)
     seconds["voxelize"] = time.perf_counter() - t
 
     yield "analyze", 0.3

@@ -134,13 +134,25 @@ def world_gives_light(scene) -> bool:
 
 
 def find_openings(context, scene=None, min_size=None, **overrides):
-    """The scene's openings: ``(core.LightPortals, VoxelGrid)`` of its extraction with
-    ``border="empty"`` (the remembered one if nothing changed). ``overrides`` are
-    :class:`core.Settings` keywords (the command line's)."""
+    """The scene's openings: ``(core.LightPortals, angle)``. ``overrides`` are
+    :class:`core.Settings` keywords (the command line's).
+
+    For a building square to the world's axes (``angle`` 0), those of its extraction with
+    ``border="empty"`` (the remembered one if nothing changed); for one turned about z by
+    ``angle`` radians (:func:`core.wall_frame`), measured in its own frame
+    (:func:`core.extract_light_portals`), the extraction's settings applied there. Each
+    rectangle is snapped to the scene's triangles."""
     scene = scene or context.scene
-    ex, vertices, triangles = session.current(context, scene, **{"border": "empty", **overrides})
-    rays = session.ray_scene(vertices, triangles)  # each rectangle is snapped to the walls
-    return core.light_portals(ex.analysis, min_size=min_size, mesh=rays), ex.grid
+    overrides = {"border": "empty", **overrides}
+    prepared = session.prepare(context, scene, **overrides)
+    settings, vertices, triangles, _ = prepared
+    angle = core.wall_frame(vertices, triangles)
+    if angle != 0.0:
+        return core.extract_light_portals(vertices, triangles, settings, min_size=min_size, angle=angle,
+                                          rays=session.ray_backend()), angle
+    ex, vertices, triangles = session.current(context, scene, prepared=prepared, **overrides)
+    rays = session.ray_scene(vertices, triangles)
+    return core.light_portals(ex.analysis, min_size=min_size, mesh=rays), angle
 
 
 def make_light_portals(context, scene=None, min_size=None, **overrides):

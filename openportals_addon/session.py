@@ -35,11 +35,12 @@ def remember(scene, key_, extraction):
     _CACHE[scene.name] = (key_, extraction)
 
 
-def current(context, scene=None, **overrides):
+def current(context, scene=None, prepared=None, **overrides):
     """The scene's extraction: the remembered one if the geometry and settings did not change,
-    else a fresh one computed without touching the scene. Returns ``(extraction, v, t)``."""
+    else a fresh one computed without touching the scene. Returns ``(extraction, v, t)``.
+    ``prepared``: what :func:`prepare` gave for these overrides, not gathered again."""
     scene = scene or context.scene
-    settings, v, t, _ = prepare(context, scene, **overrides)
+    settings, v, t, _ = prepared or prepare(context, scene, **overrides)
     k = key(settings, v, t)
     cached = _CACHE.get(scene.name)
     if cached is not None and cached[0] == k:
@@ -54,10 +55,14 @@ def forget(*_args):
     _CACHE.clear()
 
 
+def ray_backend():
+    """Embree where embreex imports, else Blender's BVH tree (a :class:`core.RayScene` backend)."""
+    return "embree" if core.voxels.embree_available() else scene_mod.BVHEngine
+
+
 def ray_scene(vertices, triangles):
     """The scene's triangles ready for rays: Embree where embreex imports, else Blender's BVH."""
-    backend = "embree" if core.voxels.embree_available() else scene_mod.BVHEngine
-    return core.RayScene(vertices, triangles, backend=backend)
+    return core.RayScene(vertices, triangles, backend=ray_backend())
 
 
 def register():

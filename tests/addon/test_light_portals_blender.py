@@ -46,7 +46,7 @@ def test_one_portal_light_per_opening_facing_the_room(daylit):
                    for n in sd.EXTERIOR["daylit"])
     made = sorted(o.data.size * o.data.size_y for o in objs)
     for a, m in zip(areas, made):
-        assert abs(m - a) / a < 0.4, (areas, made)   # within a voxel per side at resolution 128
+        assert abs(m - a) / a < 1e-3, (areas, made)   # snapped to the walls: the windows themselves
     for ob in objs:
         assert ob.type == "LIGHT" and ob.data.type == "AREA" and ob.data.shape == "RECTANGLE"
         assert ob.data.cycles.is_portal
@@ -161,3 +161,30 @@ def test_portals_lower_the_error_at_equal_samples(daylit):
     assert not _portal_objects()
     without, *_ = S.render(scene, 16, seed=0, **kw)
     assert S.rmse(with_portals, ref) < 0.8 * S.rmse(without, ref)
+
+
+def test_a_turned_building_gets_its_portals_in_its_own_frame(daylit):
+    """The daylit house turned 30 degrees about z: on the world's axes its openings are not
+    found; the operator measures them square to its walls and turns the lights with it."""
+    sample, scene = daylit
+    from mathutils import Matrix
+
+    turn = Matrix.Rotation(np.radians(30.0), 4, "Z")
+    for ob in scene.objects:
+        if ob.type == "MESH":
+            ob.matrix_world = turn @ ob.matrix_world
+    bpy.context.view_layer.update()
+    objs, found = LP.make_light_portals(bpy.context, scene)
+    assert len(objs) == len(sd.EXTERIOR["daylit"])
+    areas = sorted(np.prod([2 * np.linalg.norm(x) for x in sd.passage_rectangle(sample, n)[2:]])
+                   for n in sd.EXTERIOR["daylit"])
+    made = sorted(o.data.size * o.data.size_y for o in objs)
+    assert np.allclose(made, areas, rtol=1e-3), (areas, made)
+    back = np.array(turn.inverted())[:3, :3]
+    lo, hi = sample.areas["main_room"]
+    for ob in objs:
+        m = np.array(ob.matrix_world)
+        emits = -m[:3, 2] / np.linalg.norm(m[:3, 2])
+        assert abs(emits[2]) < 1e-6 and min(abs(emits @ d) for d in np.array(turn)[:3, :2].T) < 1e-6
+        probe = back @ (m[:3, 3] + 0.3 * emits)          # into the room, in the house's own frame
+        assert np.all(probe > lo) and np.all(probe < hi), (ob.name, probe)
