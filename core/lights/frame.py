@@ -19,7 +19,9 @@ from .portals import LightPortal, LightPortals
 
 VERTICAL = 0.5      # faces whose normal's z is below this (in size) count as walls
 DOMINANT = 0.2      # ... and their directions must agree this much (mean resultant of 4 theta)
-SQUARE = 1e-9       # radians: a turn below this is the world's axes
+# A turn below this is the world's axes: it moves a 1 m window's edge 0.2 mm (Sponza's walls
+# average -0.008 degrees, OpenArena's 0.00003).
+SQUARE = np.radians(0.01)
 NEAR = np.radians(2.0)  # the mean is taken again over the walls within this of it
 
 
@@ -30,7 +32,7 @@ def wall_frame(vertices, triangles) -> float:
     face's normal (four, so that walls facing +x, +y, -x, -y agree), divided by four, taken
     again over the walls within two degrees of it (a door ajar, a bay window drop out). 0.0
     when the scene has no walls, when their directions do not agree (a round tower), or when
-    they are already square to the axes.
+    they are square to the axes within 0.01 degree.
     """
     mesh = clean_mesh(vertices, triangles)
     c = mesh.vertices[mesh.triangles]

@@ -52,6 +52,9 @@ def test_wall_frame_is_zero_without_walls_or_without_one_direction():
     quads = [[i, (i + 1) % 36, 36 + (i + 1) % 36, 36 + i] for i in range(36)]
     tris = [[q[0], q[1], q[2]] for q in quads] + [[q[0], q[2], q[3]] for q in quads]
     assert wall_frame(ring, tris) == 0.0
+    s = room.issue_room()   # walls off square by less than 0.01 degree count as square
+    assert wall_frame(s.vertices @ turn(np.radians(0.005)).T, s.triangles) == 0.0
+    assert wall_frame(s.vertices @ turn(np.radians(0.02)).T, s.triangles) != 0.0
 
 
 def test_square_axes_miss_a_turned_buildings_openings():
