@@ -208,6 +208,23 @@ def _walled(empty2, sec):
     return float(solid[band].sum()) / max(1, int(band.sum()))
 
 
+def _walled_near(sc, axis, s, sec):
+    """:func:`_walled` of the section on slice ``s`` or, where higher, of its continuation on
+    the slices either side: a wall's face on a voxel boundary (a tie) leaves gaps in its slice
+    of voxels, which read as air around the hole."""
+    best = _walled(np.take(sc.slices.empty, s, axis=axis), sec)
+    if best >= WALLED:
+        return best
+    pix = np.nonzero(sec)
+    for t in (s - 1, s + 1):
+        if 0 <= t < sc.lab.shape[axis]:
+            ids, area, _ = sc.slices.section(axis, t, pix)
+            if area and area < WIDENS * len(pix[0]):
+                best = max(best, _walled(np.take(sc.slices.empty, t, axis=axis),
+                                         np.isin(sc.slices.get(axis, t)[0], ids)))
+    return best
+
+
 def _separates(sc, axis, s, sec, hi, lo):
     """Whether closing section ``sec`` parts its two sides within a box around the tunnel.
 
@@ -247,7 +264,7 @@ def _opening(sc, axis, s, ids):
     side the wall's face at the rectangle's plane looks to, for :mod:`core.lights.snap`.
     """
     sec = np.isin(sc.slices.get(axis, s)[0], ids)
-    if _walled(np.take(sc.slices.empty, s, axis=axis), sec) < WALLED:
+    if _walled_near(sc, axis, s, sec) < WALLED:
         return None  # a gap between objects standing in a room (table legs), not a hole in a wall
     pix = np.nonzero(sec)
     reach = max(8, int(max(np.ptp(pix[0]), np.ptp(pix[1]))) + 2)

@@ -73,7 +73,7 @@ def test_turned_openings_are_the_turned_generator_rectangles(deg, resolution):
     for sample, names in _samples():
         v = sample.vertices @ r_.T
         lp = core.extract_light_portals(v, sample.triangles, core.Settings(resolution=resolution))
-        vs = float((v @ turn(wall_frame(v, sample.triangles))).ptp(0).max()) / resolution
+        vs = float(np.ptp(v @ turn(wall_frame(v, sample.triangles)), axis=0).max()) / resolution
         assert len(lp.exterior) == len(names), (sample.name, deg, resolution)
         for name in names:
             c, n, u, w = (r_ @ x for x in sd.passage_rectangle(sample, name))
