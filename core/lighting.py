@@ -66,7 +66,7 @@ def extract_light_portals(vertices, triangles, settings: Settings | None = None,
     settings = _turned_settings(settings, back)
     grid = settings_grid(clean_mesh(square, triangles), settings)
     res = analyze_checked(grid, "empty", settings.labeling, resolve_threads(settings.threads), 0)
-    return turned(light_portals(res, min_size=min_size, mesh=RayScene(square, triangles, backend=rays)), back)
+    return turned(light_portals(res, min_size=min_size, mesh=RayScene(square, triangles, backend=rays)), a)
 
 
 def _turned_settings(settings: Settings, back) -> Settings:

@@ -255,7 +255,8 @@ def _light_portals(a, ov) -> dict:
     apply_choices(scene, a.collection, a.bounds)
     objs, found = light_portals.make_light_portals(bpy.context, scene, min_size=a.min_size, **ov)
     bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(a.out), copy=True)
-    print(f"OpenPortals: {len(objs)} light portal(s), {len(found.interior)} interior opening(s) not used")
+    print(f"OpenPortals: {len(objs)} light portal(s), {len(found.interior)} interior opening(s) not used"
+          f"{light_portals.frame_note(found)}")
     return {"blend": a.out}
 
 

@@ -134,7 +134,7 @@ def world_gives_light(scene) -> bool:
 
 
 def find_openings(context, scene=None, min_size=None, **overrides):
-    """The scene's openings: ``(core.LightPortals, angle)``. ``overrides`` are
+    """The scene's openings: ``(core.LightPortals, angle)`` (``angle`` also its ``frame``). ``overrides`` are
     :class:`core.Settings` keywords (the command line's).
 
     For a building square to the world's axes (``angle`` 0), those of its extraction with
@@ -172,6 +172,13 @@ def make_light_portals(context, scene=None, min_size=None, **overrides):
     return build_light_portals(scene, found.exterior), found
 
 
+def frame_note(found) -> str:
+    """'' or how the openings were measured, for a turned building."""
+    if not found.frame:
+        return ""
+    return f"; measured square to the walls, turned {np.degrees(found.frame):.2f} degrees about Z"
+
+
 class OPENPORTALS_OT_light_portals(bpy.types.Operator):
     """Make a Cycles light portal (an area light marked Portal) over every window and door to the world"""
 
@@ -193,7 +200,7 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
         except Refused:
             return {"CANCELLED"}
         self.report({"INFO"}, f"OpenPortals: {len(objs)} light portal{'s' if len(objs) != 1 else ''} "
-                              f"({len(found.interior)} interior openings not used)")
+                              f"({len(found.interior)} interior openings not used){frame_note(found)}")
         return {"FINISHED"}
 
 

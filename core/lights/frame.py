@@ -58,12 +58,14 @@ def turn(angle):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def turned(portals: LightPortals, back) -> LightPortals:
-    """``portals`` measured in a turned frame, in the world: centres, normals, u and v times
-    ``back`` (the (3, 3) rotation from that frame to the world). ``axis``, ``portals`` and
-    ``regions`` stay those of the frame's analysis."""
+def turned(portals: LightPortals, angle) -> LightPortals:
+    """``portals`` measured in the frame turned by ``angle`` (radians about z), in the world:
+    centres, normals, u and v turned back, ``frame`` set. ``axis``, ``portals`` and ``regions``
+    stay those of the frame's analysis."""
+    back = turn(angle)
+
     def world(r):
         return LightPortal(back @ r.centre, back @ r.normal, back @ r.u, back @ r.v, r.area, r.axis, r.portals,
                            r.regions)
     return LightPortals(tuple(world(r) for r in portals.exterior), tuple(world(r) for r in portals.interior),
-                        portals.exterior_labels, portals.skipped)
+                        portals.exterior_labels, portals.skipped, float(angle))

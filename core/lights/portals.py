@@ -78,12 +78,15 @@ class LightPortals:
     interior : tuple of :class:`LightPortal`, openings between two interior rooms.
     exterior_labels : tuple of int, the region labels counted as the world.
     skipped : int, openings smaller than ``min_size``.
+    frame : float, the turn about z (radians) of the frame the openings were measured in
+        (:func:`core.wall_frame`, :func:`core.extract_light_portals`); 0: the world's axes.
     """
 
     exterior: tuple
     interior: tuple = ()
     exterior_labels: tuple = field(default=(), repr=False)
     skipped: int = 0
+    frame: float = 0.0
 
 
 def _check(labels, solid, origin, voxel_size, min_size):

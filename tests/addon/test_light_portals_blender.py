@@ -176,6 +176,7 @@ def test_a_turned_building_gets_its_portals_in_its_own_frame(daylit):
     bpy.context.view_layer.update()
     objs, found = LP.make_light_portals(bpy.context, scene)
     assert len(objs) == len(sd.EXTERIOR["daylit"])
+    assert np.degrees(found.frame) == pytest.approx(30.0) and "turned 30.00 degrees" in LP.frame_note(found)
     areas = sorted(np.prod([2 * np.linalg.norm(x) for x in sd.passage_rectangle(sample, n)[2:]])
                    for n in sd.EXTERIOR["daylit"])
     made = sorted(o.data.size * o.data.size_y for o in objs)

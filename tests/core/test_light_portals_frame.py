@@ -75,6 +75,7 @@ def test_turned_openings_are_the_turned_generator_rectangles(deg, resolution):
         lp = core.extract_light_portals(v, sample.triangles, core.Settings(resolution=resolution))
         vs = float(np.ptp(v @ turn(wall_frame(v, sample.triangles)), axis=0).max()) / resolution
         assert len(lp.exterior) == len(names), (sample.name, deg, resolution)
+        assert lp.frame == pytest.approx(np.radians(_square(deg)))
         for name in names:
             c, n, u, w = (r_ @ x for x in sd.passage_rectangle(sample, name))
             r = min((r for r in lp.exterior if r.normal @ n > 1 - 1e-9), key=lambda r: np.linalg.norm(r.centre - c))
@@ -95,6 +96,7 @@ def test_square_scenes_take_the_world_axes_and_settings_follow_the_turn():
     direct = core.light_portals(core.extract(s.vertices, s.triangles, st.replace(border="empty")).analysis,
                                 mesh=(s.vertices, s.triangles))
     assert [r.centre.tolist() for r in square.exterior] == [r.centre.tolist() for r in direct.exterior]
+    assert square.frame == 0.0
     # turned 25 degrees with bounds and a seed in the room: both turned with the mesh
     r_ = turn(np.radians(25.0))
     v = s.vertices @ r_.T
