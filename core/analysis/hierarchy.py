@@ -123,8 +123,9 @@ def passage_radius(labels: np.ndarray, opening: np.ndarray, portal) -> int:
     return int(np.minimum(om[lo], om[hi]).max())
 
 
-def _components(n, portals):
-    """Component id (0..c-1) of each leaf 1..n in the region graph (index 0 unused)."""
+def region_components(n, portals):
+    """Per region label 0..n, its connected empty space in the region graph: the smallest label
+    joined to it by portals (union-find; index 0, the scene, unused)."""
     parent = np.arange(n + 1)
 
     def find(a):
@@ -312,7 +313,7 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     n = len(regions)
     radii = [p.passage_radius or passage_radius(labels, opening, p) for p in portals]
     tree = _Tree(regions, portals, radii)
-    comp = _components(n, portals)
+    comp = region_components(n, portals)
     space = np.bincount(comp, weights=[0] + [g.voxel_count for g in regions], minlength=n + 1)
     limit_of = {i: SLIVER_SHARE * space[comp[i]] for i in range(1, n + 1)}
     _merge_outside(tree, outside)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import cc3d
 import numpy as np
 
+from ..analysis.hierarchy import region_components
 from ..voxels.grid import border_values
 from ..voxels.raytrace import RayScene
 from .openings import OpeningScene, gather_openings
@@ -160,23 +161,6 @@ def _snapped(rays, r, tunnel, face, vs):
                        r.portals, r.regions)
 
 
-def _spaces(top, portals):
-    """Per region label, its connected empty space: regions joined by portals (union-find)."""
-    parent = np.arange(top)
-
-    def find(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    for p in portals:
-        a, b = (find(int(r)) for r in p.regions)
-        if a != b:
-            parent[max(a, b)] = min(a, b)
-    return np.array([find(x) for x in range(top)])
-
-
 def _ray_scene(mesh):
     if mesh is None or isinstance(mesh, RayScene):
         return mesh
@@ -246,7 +230,7 @@ def light_portals_of_labels(labels, solid, portals, origin, voxel_size, *, min_s
                              "pass the labels and portals of the same analysis")
         (ext_int if is_ext[a] != is_ext[b] else int_int if not is_ext[a] else []).append(i)
         centres[i] = origin + vs * (p.faces[:, :3].mean(0) + 0.5)
-    sc = OpeningScene(lab, ~sol & (lab > 0), is_ext, outside, origin, vs, _spaces(len(is_ext), portals))
+    sc = OpeningScene(lab, ~sol & (lab > 0), is_ext, outside, origin, vs, region_components(len(is_ext) - 1, portals))
     found = gather_openings(sc, _clusters(lab.shape, portals, ext_int) + _clusters(lab.shape, portals, int_int),
                     lab.shape, centres)
     out = {"exterior": [], "interior": []}
