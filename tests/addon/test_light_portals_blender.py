@@ -189,3 +189,20 @@ def test_a_turned_building_gets_its_portals_in_its_own_frame(daylit):
         assert abs(emits[2]) < 1e-6 and min(abs(emits @ d) for d in np.array(turn)[:3, :2].T) < 1e-6
         probe = back @ (m[:3, 3] + 0.3 * emits)          # into the room, in the house's own frame
         assert np.all(probe > lo) and np.all(probe < hi), (ob.name, probe)
+
+
+def test_snapping_with_blenders_bvh_tree_gives_the_same_rectangles(addon):
+    """Where embreex has no wheel the add-on snaps with Blender's BVH tree: the same windows."""
+    import importlib
+
+    scene_mod = importlib.import_module(addon.__name__ + ".openportals_addon.scene")
+    core = addon.core
+    s = sd.daylit()
+    v = s.vertices @ core.lights.turn(np.radians(30.0)).T
+    st = core.Settings(resolution=96)
+    bvh = core.extract_light_portals(v, s.triangles, st, rays=scene_mod.BVHEngine)
+    emb = core.extract_light_portals(v, s.triangles, st, rays="embree")
+    assert len(bvh.exterior) == len(emb.exterior) == 4
+    for a, b in zip(bvh.exterior, emb.exterior):
+        assert np.allclose(a.centre, b.centre, atol=1e-4) and np.allclose(a.normal, b.normal)
+        assert np.allclose(np.abs(a.u) + np.abs(a.v), np.abs(b.u) + np.abs(b.v), atol=1e-4)
