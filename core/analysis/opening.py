@@ -16,8 +16,6 @@ from .parallel import contiguous, resolve_threads, run, slabs
 # a 512³ grid on two. The tests lower it, and _SLAB, to split even tiny grids.
 _MIN_LINES = 1 << 17
 _CACHE_LINES = 1 << 16  # lines swept together on one thread (see _dilate_slab)
-_POS_BITS = 16  # a key is (radius << 16) | position along the swept axis
-_POS_MASK = (1 << _POS_BITS) - 1
 
 
 @dataclass(frozen=True)
@@ -101,18 +99,16 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
         raise ValueError(f"grid axis of {max(dist.shape)} voxels is longer than supported (32767)")
     threads = resolve_threads(threads)
     rmax = int(dist.max()) if dist.size else 0
-    # Pass along z, then y, then x; each works on a copy with its axis first (planes contiguous).
-    rad = contiguous(np.moveaxis(dist, 2, 0), threads, np.int16)
+    # Pass along z on a copy with z first (planes contiguous); then along y on a view of the
+    # grid in its own layout (each plane a stack of contiguous rows) and along x, both in place.
     src = {}
-    for axis, nxt in ((2, 1), (1, 0), (0, None)):
-        out_r, src[axis] = _dilate_axis(rad, rmax, threads, overwrite=True)
-        if nxt is None:
-            rad = out_r
-            break
-        natural = np.moveaxis(out_r, 0, axis)
-        del out_r
-        rad = contiguous(np.moveaxis(natural, nxt, 0), threads)
-        del natural
+    scratch = _scratch([np.moveaxis(dist, a, 0).shape for a in (2, 1, 0)], rmax, threads)
+    rad = contiguous(np.moveaxis(dist, 2, 0), threads, np.uint16)
+    src[2] = _dilate_axis(rad, rmax, threads, scratch)
+    rad = contiguous(np.moveaxis(rad, 0, 2), threads)
+    src[1] = _dilate_axis(np.moveaxis(rad, 1, 0), rmax, threads, scratch)
+    src[0] = _dilate_axis(rad, rmax, threads, scratch)
+    del scratch
     opening = contiguous(rad, threads, dist.dtype)
     del rad
     forest = _centres(src, opening, dist, threads)
@@ -125,104 +121,130 @@ def _key_dtype(n: int, rmax: int):
     return bits, (np.uint16 if top < 2**16 else np.uint32)
 
 
-def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, overwrite: bool = False):
-    """One separable pass along axis 0 of ``rad`` (int16, C-contiguous).
+def _plan(shape, threads: int):
+    """The slabs of rows (one per thread) and the rows of a piece of a pass over ``shape``."""
+    n, rows, cols = shape
+    parts = slabs(rows, threads, max(1, _MIN_LINES // max(1, cols)))
+    step = max(1, min(_CACHE_LINES // max(1, cols), max(s.stop - s.start for s in parts)))
+    return parts, step
 
-    Returns the radius of the largest ball covering each voxel along that axis (int16)
-    and the position along the axis of the voxel that holds it (uint16), same layout.
-    A key ``(radius << bits) | position`` orders balls by radius, then by position.
-    Each thread takes a slab of the lines (columns of the (n, P) view). With
-    ``overwrite`` the radii are written over ``rad`` (2 bytes a voxel less at the peak).
+
+def _scratch(shapes, rmax: int, threads: int) -> list:
+    """Byte buffers for the scratch of the passes over ``shapes``, one set of five per slab.
+
+    Made once for the three passes, here, in the calling thread: arrays that worker threads
+    allocate and free would stay in their own heaps and add to the peak, and pages freed
+    and asked for again between passes cost the system time of faulting them in anew
+    (about a third of the opening's time at 256³). Flat, so that every piece's arrays are
+    C-contiguous.
     """
-    n = rad.shape[0]
-    r2 = rad.reshape(n, -1)
-    bits, kdt = _key_dtype(n, rmax)
-    # The last sweep of the pass writes plane i once the input is no longer read.
-    out_r = r2 if overwrite else np.empty(r2.shape, np.int16)
-    out_src = np.empty(r2.shape, np.int16)
-    # The scratch of every slab is made here, in the calling thread: arrays that worker
-    # threads allocate and free would stay in their own heaps and add to the peak.
-    scratch = (np.empty(r2.shape, kdt), np.empty(r2.shape, kdt), np.empty(r2.shape, bool),
-               np.empty(r2.shape, bool), np.empty(r2.shape, kdt))
-    parts = slabs(r2.shape[1], threads, _MIN_LINES)
-    run([lambda s=s: _dilate_slab(r2, bits, kdt, out_r, out_src, scratch, s) for s in parts], threads)
-    return out_r.reshape(rad.shape), out_src.view(np.uint16).reshape(rad.shape)
+    need, sets = 1, 1
+    for shape in shapes:
+        parts, step = _plan(shape, threads)
+        width = np.dtype(_key_dtype(shape[0], rmax)[1]).itemsize
+        need, sets = max(need, shape[0] * step * shape[2] * width), max(sets, len(parts))
+    return [tuple(np.empty(need, np.uint8) for _ in range(5)) for _ in range(sets)]
 
 
-def _dilate_slab(r2, bits, kdt, out_r, out_src, scratch, s: slice) -> None:
-    """:func:`_dilate_lines` on the lines ``s``, by pieces of at most :data:`_CACHE_LINES`
-    lines: the arrays of one plane of a piece stay in the core's cache between the calls
-    of a sweep (a 512³ plane of keys is 1 MB; one piece of 65,536 lines is 256 kB)."""
-    for lo in range(s.start, s.stop, _CACHE_LINES):
-        p = slice(lo, min(lo + _CACHE_LINES, s.stop))
-        _dilate_lines(r2[:, p], bits, kdt, out_r[:, p], out_src[:, p], [a[:, p] for a in scratch])
+def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, scratch=None) -> np.ndarray:
+    """One separable pass along axis 0 of ``rad`` (uint16, (n, A, B), rows along B
+    contiguous; it may be a view), in place.
+
+    Writes over ``rad`` the radius of the largest ball covering each voxel along that axis,
+    and returns the position along the axis of the voxel that holds it (uint16, a new
+    C-contiguous array of ``rad``'s shape). A key ``(radius << bits) | position`` orders
+    balls by radius, then by position. Each thread takes a slab of rows (axis 1).
+    ``scratch``: buffers from :func:`_scratch` (made here if None).
+    """
+    bits, kdt = _key_dtype(rad.shape[0], rmax)
+    out_src = np.empty(rad.shape, np.uint16)
+    parts, step = _plan(rad.shape, threads)
+    if scratch is None:
+        scratch = _scratch([rad.shape], rmax, threads)
+    run([lambda s=s, w=w: _dilate_slab(rad, bits, kdt, out_src, w, s, step) for s, w in zip(parts, scratch)],
+        threads)
+    return out_src
 
 
-def _dilate_lines(r2, bits, kdt, out_r, out_src, scratch) -> None:
-    """Both halves of the pass on the lines (columns) of ``r2``, into ``out_r``, ``out_src``;
-    ``scratch`` is five arrays shaped like ``r2``: forward keys, backward keys, two masks, late keys."""
+def _dilate_slab(rad, bits, kdt, out_src, scratch, s: slice, step: int) -> None:
+    """:func:`_dilate_lines` on the rows ``s``, by pieces of ``step`` rows (about
+    :data:`_CACHE_LINES` lines): the arrays of one plane of a piece stay in the core's cache
+    between the calls of a sweep (a 512³ plane of keys is 1 MB; 65,536 lines are 256 kB)."""
+    for lo in range(s.start, s.stop, step):
+        p = slice(lo, min(lo + step, s.stop))
+        shape = (rad.shape[0], p.stop - p.start, rad.shape[2])
+        size = shape[0] * shape[1] * shape[2]
+        views = [a[:size * np.dtype(dt).itemsize].view(dt).reshape(shape)
+                 for a, dt in zip(scratch, (kdt, kdt, bool, bool, kdt))]
+        _dilate_lines(rad[:, p], bits, kdt, out_src[:, p], views)
+
+
+def _dilate_lines(r, bits, kdt, out_src, scratch) -> None:
+    """Both halves of the pass on the lines of ``r`` (along axis 0), the radii written over
+    ``r``, the positions into ``out_src``; ``scratch`` is five C-contiguous arrays shaped like
+    ``r``: forward keys, backward keys, two masks, late keys."""
     fwd, best, stays, outlive, late = scratch
-    _half_pass(r2, bits, kdt, scratch=(fwd, stays, outlive, late))
+    _half_pass(r, bits, kdt, scratch=(fwd, stays, outlive, late))
     # The other half is the same sweep on the reversed lines (a view), with positions
     # counted from the far end, so that there too the maximum picks the nearest of equal
-    # balls. Its last sweep merges the two halves plane by plane, while they are in cache.
-    _half_pass(r2[::-1], bits, kdt, merge=(fwd, out_r, out_src), scratch=(best, stays, outlive, late))
+    # balls. Its last sweep merges the two halves plane by plane, while they are in cache,
+    # and writes plane i over r once r is no longer read.
+    _half_pass(r[::-1], bits, kdt, merge=(fwd, r, out_src), scratch=(best, stays, outlive, late))
 
 
-def _merge_plane(f, b, i, k, mask, bits, out_r, out_src, t):
-    """Merge the forward key ``f`` and the backward key ``b`` of plane ``i`` (``k = n-1-i``).
+def _merge_plane(f, b, i, n, mask, bits, out_r, out_src, t):
+    """Merge the forward key ``f`` and the backward key ``b`` of plane ``i`` (both are
+    overwritten).
 
     Larger ball first; between equal balls the nearer centre; at equal distance the one
-    further along the axis (the backward one).
+    further along the axis (the backward one). A forward centre ``jf <= i`` is at distance
+    ``i - jf``, so ``f + (n-1-i)`` holds ``n-1-distance`` in its position bits, and so does
+    ``b + i`` for the backward one: the larger of the two keys is the ball to take. (No
+    masked or casting NumPy call here: those are many times slower than plain ones.)
     """
-    rf, rb, jf, jb, take_b, tie, le = t
-    np.right_shift(f, bits, out=rf, casting="unsafe")
-    np.right_shift(b, bits, out=rb, casting="unsafe")
-    np.greater(rb, rf, out=take_b)
-    np.equal(rb, rf, out=tie)
-    np.maximum(rf, rb, out=out_r)
-    np.bitwise_and(f, mask, out=jf, casting="unsafe")  # the forward centre is at jf
-    np.bitwise_and(b, mask, out=jb, casting="unsafe")  # the backward one at n-1-jb
-    np.subtract(k, jb, out=rb)  # distance to the backward centre
-    np.subtract(i, jf, out=rf)  # distance to the forward centre
-    np.less_equal(rb, rf, out=le)
-    tie &= le
-    take_b |= tie
-    np.subtract(i + k, jb, out=jb)  # the backward centre's position
-    np.subtract(jb, jf, out=jb)
-    np.multiply(jb, take_b, out=jb)
-    np.add(jf, jb, out=out_src)
+    take_b, m = t
+    np.add(f, n - 1 - i, out=f)
+    np.add(b, i, out=b)
+    np.greater_equal(b, f, out=take_b)
+    np.maximum(f, b, out=f)
+    np.right_shift(f, bits, out=out_r, casting="unsafe")
+    np.bitwise_and(f, mask, out=m, casting="unsafe")
+    np.subtract(n - 1, m, out=m)  # the distance to the centre
+    np.subtract(i, m, out=out_src)  # the forward centre (modulo 2**16 when the backward one wins)
+    np.multiply(m, take_b.view(np.uint8), out=m)
+    np.left_shift(m, 1, out=m)
+    np.add(out_src, m, out=out_src)  # or the backward one, i + distance
 
 
-def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None) -> np.ndarray:
-    """``out[i] = max {key[j] : j <= i < j + r[j]}`` along axis 0 of an (n, P) array.
+def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None):
+    """``out[i] = max {key[j] : j <= i < j + r[j]}`` along axis 0 of an (n, ...) array.
 
     ``key[j] = (r[j] << bits) | j`` (dtype ``kdt``) orders balls by radius, then by
-    position. ``r`` (int16, rows contiguous; it may be a reversed view) must be
-    1-Lipschitz along axis 0. Returns a new (n, P) array of keys; or, given ``merge =
+    position. ``r`` (uint16, rows contiguous; it may be a reversed view) must be
+    1-Lipschitz along axis 0. Returns a new array of keys; or, given ``merge =
     (forward, out_r, out_src)`` (this being the backward half, on reversed lines), merges
     each finished plane with the forward half into ``out_r`` and ``out_src``. ``scratch``
-    = (keys, two masks, late keys), each (n, P), is used instead of new arrays (the keys
-    are the result).
+    = (keys, two masks, late keys), each C-contiguous and shaped like ``r``, is used
+    instead of new arrays (the keys are the result).
 
     Block structure: a block opens at the first voxel not covered by the ball that
     opened the previous block, so every ball alive at ``i`` either lies in ``i``'s block
     (a running maximum since the block opened) or in the block before, which it
     outlives; those are collected where they die and spread back by a running maximum.
+    Masks multiply as uint8 views (a bool operand would be cast first).
     """
-    n, p = r.shape
+    n, plane = r.shape[0], r.shape[1:]
     if scratch is None:
-        scratch = (np.empty((n, p), kdt), np.empty((n, p), bool), np.empty((n, p), bool), np.empty((n, p), kdt))
+        scratch = (np.empty(r.shape, kdt), np.empty(r.shape, bool), np.empty(r.shape, bool), np.empty(r.shape, kdt))
     # stays: False where a block opens; outlive: the ball outlives its block and may matter after it
     best, stays, outlive, late = scratch
-    key = np.empty(p, kdt)
-    block_end = np.zeros(p, np.int16)  # where the ball that opened the current block ends
-    end = np.empty(p, np.int16)
-    end_prev = np.full(p, -1, np.int16)
-    nxt = np.empty(p, np.int16)
-    new = np.empty(p, bool)
-    t = np.empty(p, bool)
-    zero = np.zeros(p, kdt)
+    key = np.empty(plane, kdt)
+    block_end = np.zeros(plane, np.uint16)  # where the ball that opened the current block ends
+    end = np.empty(plane, np.uint16)
+    end_prev = np.full(plane, 0xFFFF, np.uint16)  # no end is 65535 (r + k < 2**16 - 1)
+    nxt = np.empty(plane, np.uint16)
+    new = np.empty(plane, bool)
+    t = np.empty(plane, bool)
     for k in range(n):
         rk = r[k]
         np.add(rk, k, out=end)
@@ -231,13 +253,15 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None) -> np.nd
         np.logical_not(cont, out=new)
         # A new block ends where its first ball ends (a scene voxel, end = k, is a block
         # of its own: the next voxel opens the next block).
-        np.multiply(end, new, out=nxt)
+        np.multiply(end, new.view(np.uint8), out=nxt)
         np.maximum(block_end, nxt, out=block_end)
-        np.left_shift(rk, bits, out=key, dtype=kdt, casting="unsafe")
-        key |= k
+        _key(rk, bits, k, key)
         bk = best[k]
-        np.multiply(best[k - 1] if k else zero, cont, out=bk)
-        np.maximum(bk, key, out=bk)
+        if k:
+            np.multiply(best[k - 1], cont.view(np.uint8), out=bk)
+            np.maximum(bk, key, out=bk)
+        else:
+            np.copyto(bk, key)
         # A ball outlives its block when it ends after the next block opens; of a run of
         # balls with the same end only the first (the largest) can matter.
         o = outlive[k]
@@ -249,21 +273,28 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None) -> np.nd
         end_prev, end = end, end_prev
     _drop_late_balls(r, bits, kdt, outlive, stays, late)
     # Backward running maximum of the late balls, restarting at each block start.
-    run = zero.copy()
+    run = np.zeros(plane, kdt)
     if merge is not None:
         fwd, out_r, out_src = merge
-        mask = (1 << bits) - 1
-        tmp = tuple(np.empty(p, np.int16) for _ in range(4)) + tuple(np.empty(p, bool) for _ in range(3))
+        tmp = (np.empty(plane, bool), np.empty(plane, np.uint16))
     for k in range(n - 1, -1, -1):
         np.maximum(run, late[k], out=run)
         np.maximum(best[k], run, out=best[k])
         if merge is not None:
             i = n - 1 - k
-            _merge_plane(fwd[i], best[k], i, k, mask, bits, out_r[i], out_src[i], tmp)
+            _merge_plane(fwd[i], best[k], i, n, (1 << bits) - 1, bits, out_r[i], out_src[i], tmp)
         if k:
-            np.multiply(run, stays[k], out=run)
+            np.multiply(run, stays[k].view(np.uint8), out=run)
     return None if merge is not None else best
 
+
+def _key(rk, bits: int, k: int, out) -> None:
+    """``out <- (rk << bits) | k`` (a cast only for 32-bit keys)."""
+    if out.dtype == rk.dtype:
+        np.left_shift(rk, bits, out=out)
+    else:
+        np.left_shift(rk, bits, out=out, dtype=out.dtype, casting="unsafe")
+    out |= k
 
 
 def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
@@ -273,28 +304,29 @@ def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
     block is at least as large (that one lives longer); each ball that still outlives is
     dropped where it dies, in the next block.
     """
-    n, p = r.shape
+    n = r.shape[0]
     late[...] = 0
-    kk = np.empty(p, kdt)
-    t = np.empty(p, bool)
-    run = np.zeros(p, kdt)
+    flat = late.reshape(n, -1)  # a view: the scratch is C-contiguous
+    kk = np.empty(r.shape[1:], kdt)
+    t = np.empty(r.shape[1:], bool)
+    run = np.zeros(r.shape[1:], kdt)
     for k in range(n - 1, -1, -1):
-        np.left_shift(r[k], bits, out=kk, dtype=kdt, casting="unsafe")
-        kk |= k
+        _key(r[k], bits, k, kk)
         o = outlive[k]
         np.greater(kk, run, out=t)
         o &= t
         np.maximum(run, kk, out=run)
-        np.multiply(run, stays[k], out=run)
+        np.multiply(run, stays[k].view(np.uint8), out=run)
         idx = np.flatnonzero(o)
         if idx.size:
-            dies = r[k][idx] + (k - 1)
-            vals = kk[idx]
+            vals = kk.reshape(-1)[idx]
+            dies = (vals >> bits).astype(np.int64) + (k - 1)
             inside = dies < n  # distinct ends give distinct places
-            late[dies[inside], idx[inside]] = vals[inside]
+            flat[dies[inside], idx[inside]] = vals[inside]
             if not inside.all():  # balls that run off the line die at its last voxel (in the next block)
                 off = ~inside
-                np.maximum.at(late[n - 1], idx[off], vals[off])
+                np.maximum.at(flat[n - 1], idx[off], vals[off])
+
 
 _SLAB = 1 << 18
 

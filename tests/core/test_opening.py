@@ -69,9 +69,9 @@ def test_pass_inputs_are_lipschitz_along_the_axes_still_to_sweep():
                 if rad.shape[a] > 1:
                     assert np.abs(np.diff(rad, axis=a)).max() <= 1
             axis = todo.pop(0)
-            first = np.ascontiguousarray(np.moveaxis(rad, axis, 0), dtype=np.int16)
-            r, _src = _dilate_axis(first, int(rad.max()))
-            rad = np.moveaxis(r, 0, axis).astype(np.int64)
+            first = np.ascontiguousarray(np.moveaxis(rad, axis, 0), dtype=np.uint16)
+            _dilate_axis(first, int(rad.max()))  # the radii are written over its input
+            rad = np.moveaxis(first, 0, axis).astype(np.int64)
 
 
 def test_opening_is_at_least_distance_and_zero_on_scene():
