@@ -6,8 +6,10 @@ a grid is refused before anything large is allocated rather than failing half-wa
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
+import importlib
 import math
 
 import numpy as np
@@ -118,6 +120,45 @@ def _malloc_trim():
 
 
 _TRIM = _malloc_trim()
+
+
+def _hugepage_toggle():
+    """NumPy's switch for ``madvise(MADV_HUGEPAGE)`` on large arrays (the one the environment
+    variable NUMPY_MADVISE_HUGEPAGE sets at import), or None where this NumPy has none."""
+    for name in ("numpy._core.multiarray", "numpy.core.multiarray"):
+        try:
+            module = importlib.import_module(name)
+        except ImportError:
+            continue
+        toggle = getattr(module, "_set_madvise_hugepage", None)
+        if toggle is not None:
+            return toggle
+    return None
+
+
+_HUGEPAGES = _hugepage_toggle()
+
+
+@contextlib.contextmanager
+def small_pages():
+    """Within the block, NumPy asks for no transparent huge pages for its large arrays.
+
+    On Linux with ``transparent_hugepage`` set to ``madvise`` (the common default), NumPy
+    marks every array of 4 MB or more for huge pages, and the kernel may then compact memory
+    while it faults each new array in. On the shared benchmark machine that cost 0.5-0.8 s of
+    system time in one 256³ analysis (about a quarter of it), against 0.25-0.3 s with ordinary
+    pages; the user time differed by about 5 %. The core allocates and frees its grids stage by
+    stage, so it turns the hint off while it runs and restores it after. The values computed
+    are the same either way. Elsewhere (no such switch) nothing changes.
+    """
+    if _HUGEPAGES is None:
+        yield
+        return
+    before = _HUGEPAGES(False)
+    try:
+        yield
+    finally:
+        _HUGEPAGES(before)
 
 
 def release_free_memory() -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..voxels.grid import as_solid
-from .parallel import copy_into, resolve_threads, run
+from .parallel import contiguous, copy_into, resolve_threads, run
 from .validate import check_border, distance_dtype
 
 # A group of half-sweeps works on its own copy of the map, so more groups cost memory:
@@ -99,9 +99,9 @@ def _relax(dist: np.ndarray) -> np.ndarray:
             continue
         if axis == 2:
             # Planes across the last axis are strided badly; sweep a transposed copy.
-            work = np.ascontiguousarray(np.moveaxis(dist, 2, 0))
+            work = contiguous(np.moveaxis(dist, 2, 0), 1)
             _sweep_pair(work)
-            dist[...] = np.moveaxis(work, 0, 2)
+            copy_into(dist, np.moveaxis(work, 0, 2), 1)
         else:
             _sweep_pair(np.moveaxis(dist, axis, 0))
     return dist

@@ -241,20 +241,19 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None):
     key = np.empty(plane, kdt)
     block_end = np.zeros(plane, np.uint16)  # where the ball that opened the current block ends
     end = np.empty(plane, np.uint16)
-    end_prev = np.full(plane, 0xFFFF, np.uint16)  # no end is 65535 (r + k < 2**16 - 1)
-    nxt = np.empty(plane, np.uint16)
-    new = np.empty(plane, bool)
+    step = np.empty(plane, np.uint16)
     t = np.empty(plane, bool)
     for k in range(n):
         rk = r[k]
         np.add(rk, k, out=end)
         cont = stays[k]
         np.greater(block_end, k, out=cont)
-        np.logical_not(cont, out=new)
         # A new block ends where its first ball ends (a scene voxel, end = k, is a block
-        # of its own: the next voxel opens the next block).
-        np.multiply(end, new.view(np.uint8), out=nxt)
-        np.maximum(block_end, nxt, out=block_end)
+        # of its own: the next voxel opens the next block): block_end = cont ? block_end : end,
+        # as end + (block_end - end) * cont modulo 2**16.
+        np.subtract(block_end, end, out=step)
+        np.multiply(step, cont.view(np.uint8), out=step)
+        np.add(end, step, out=block_end)
         _key(rk, bits, k, key)
         bk = best[k]
         if k:
@@ -262,15 +261,12 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None):
             np.maximum(bk, key, out=bk)
         else:
             np.copyto(bk, key)
-        # A ball outlives its block when it ends after the next block opens; of a run of
-        # balls with the same end only the first (the largest) can matter.
+        # A ball outlives its block when it ends after the next block opens (of balls with
+        # the same end only the first, the largest, matters: see _drop_late_balls).
         o = outlive[k]
         np.greater(end, block_end, out=o)
-        np.not_equal(end, end_prev, out=t)
-        o &= t
         np.less(block_end, n, out=t)  # a next block exists on this line
         o &= t
-        end_prev, end = end, end_prev
     _drop_late_balls(r, bits, kdt, outlive, stays, late)
     # Backward running maximum of the late balls, restarting at each block start.
     run = np.zeros(plane, kdt)
@@ -302,7 +298,11 @@ def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
 
     A ball marked in ``outlive`` matters after its block only if no later ball of its
     block is at least as large (that one lives longer); each ball that still outlives is
-    dropped where it dies, in the next block.
+    dropped where it dies, in the next block. Of balls with the same end (consecutive) the
+    first is the largest, and the sweep goes backwards, so it is written last: the place
+    holds the largest. Balls that run off the line meet at its last voxel by their maximum; a
+    ball that ends there exactly lies before them on its line, so it is written after them,
+    and it outlives only if none of them is as large.
     """
     n = r.shape[0]
     late[...] = 0

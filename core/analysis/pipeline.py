@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..budget import check_analysis, release_free_memory
+from ..budget import check_analysis, release_free_memory, small_pages
 from ..voxels.grid import VoxelGrid, as_solid, border_values
 from .distance import chessboard_distance
 from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
@@ -87,7 +87,8 @@ def analyze(grid, border: str = "empty", *, merge: float = DEFAULT_MERGE, labeli
         grid = VoxelGrid(as_solid(grid))
     else:
         grid = grid.with_solid(as_solid(grid.solid))
-    return analyze_checked(grid, border, labeling, threads, merge)
+    with small_pages():
+        return analyze_checked(grid, border, labeling, threads, merge)
 
 
 def _leaves(labeling, fl, of, rr, solid):
