@@ -238,7 +238,6 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None):
         scratch = (np.empty(r.shape, kdt), np.empty(r.shape, bool), np.empty(r.shape, bool), np.empty(r.shape, kdt))
     # stays: False where a block opens; outlive: the ball outlives its block and may matter after it
     best, stays, outlive, late = scratch
-    key = np.empty(plane, kdt)
     block_end = np.zeros(plane, np.uint16)  # where the ball that opened the current block ends
     end = np.empty(plane, np.uint16)
     step = np.empty(plane, np.uint16)
@@ -254,6 +253,7 @@ def _half_pass(r: np.ndarray, bits: int, kdt, merge=None, scratch=None):
         np.subtract(block_end, end, out=step)
         np.multiply(step, cont.view(np.uint8), out=step)
         np.add(end, step, out=block_end)
+        key = late[k]  # the keys wait there for _drop_late_balls, which zeroes each plane
         _key(rk, bits, k, key)
         bk = best[k]
         if k:
@@ -294,7 +294,11 @@ def _key(rk, bits: int, k: int, out) -> None:
 
 
 def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
-    """Write into ``late`` (zeroed first) each ball that outlives its block, where it dies.
+    """Write into ``late`` each ball that outlives its block, where it dies.
+
+    ``late`` holds the keys on entry (the forward sweep left them there); each plane is read
+    and zeroed before any ball can die in it (balls die after their block), so it holds only
+    the late balls on return.
 
     A ball marked in ``outlive`` matters after its block only if no later ball of its
     block is at least as large (that one lives longer); each ball that still outlives is
@@ -305,21 +309,20 @@ def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
     and it outlives only if none of them is as large.
     """
     n = r.shape[0]
-    late[...] = 0
     flat = late.reshape(n, -1)  # a view: the scratch is C-contiguous
-    kk = np.empty(r.shape[1:], kdt)
     t = np.empty(r.shape[1:], bool)
     run = np.zeros(r.shape[1:], kdt)
     for k in range(n - 1, -1, -1):
-        _key(r[k], bits, k, kk)
+        kk = late[k]
         o = outlive[k]
         np.greater(kk, run, out=t)
         o &= t
         np.maximum(run, kk, out=run)
         np.multiply(run, stays[k].view(np.uint8), out=run)
         idx = np.flatnonzero(o)
+        vals = kk.reshape(-1)[idx]
+        kk.fill(0)
         if idx.size:
-            vals = kk.reshape(-1)[idx]
             dies = (vals >> bits).astype(np.int64) + (k - 1)
             inside = dies < n  # distinct ends give distinct places
             flat[dies[inside], idx[inside]] = vals[inside]
