@@ -143,13 +143,13 @@ _HUGEPAGES = _hugepage_toggle()
 def small_pages():
     """Within the block, NumPy asks for no transparent huge pages for its large arrays.
 
-    On Linux with ``transparent_hugepage`` set to ``madvise`` (the common default), NumPy
-    marks every array of 4 MB or more for huge pages, and the kernel may then compact memory
-    while it faults each new array in. On the shared benchmark machine that cost 0.5-0.8 s of
-    system time in one 256³ analysis (about a quarter of it), against 0.25-0.3 s with ordinary
-    pages; the user time differed by about 5 %. The core allocates and frees its grids stage by
-    stage, so it turns the hint off while it runs and restores it after. The values computed
-    are the same either way. Elsewhere (no such switch) nothing changes.
+    On Linux with ``transparent_hugepage`` set to ``madvise`` (a common default), NumPy marks
+    every array of 4 MB or more for huge pages. On the shared benchmark machine (a virtual
+    machine) faulting them in cost more system time than small pages: 0.9-1.2 s in one 256³
+    analysis against 0.53-0.55 s, for about the same user time (docs/bench_core.md). The core
+    allocates and frees its grids stage by stage, so it turns the hint off while it runs and
+    restores it after. The values computed are the same either way; where this NumPy has no
+    such switch nothing changes.
     """
     if _HUGEPAGES is None:
         yield

@@ -133,3 +133,22 @@ def test_docstring_examples_run():
 
     result = doctest.testmod(budget)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_small_pages_turns_numpys_huge_page_hint_off_inside_and_restores_it():
+    """core.analyze runs inside budget.small_pages: NumPy's madvise hint is off within the
+    block (even when it was on) and back as it was after, also after an error."""
+    toggle = budget._HUGEPAGES
+    if toggle is None:
+        pytest.skip("this NumPy has no _set_madvise_hugepage switch")
+    before = toggle(True)
+    try:
+        with pytest.raises(RuntimeError):
+            with budget.small_pages():
+                inside = toggle(False)  # the state inside, put back unchanged
+                toggle(inside)
+                raise RuntimeError("stop")
+        after = toggle(True)
+    finally:
+        toggle(before)
+    assert inside is False and after is True
