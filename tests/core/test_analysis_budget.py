@@ -143,11 +143,10 @@ def test_small_pages_turns_numpys_huge_page_hint_off_inside_and_restores_it():
         pytest.skip("this NumPy has no _set_madvise_hugepage switch")
     before = toggle(True)
     try:
-        with pytest.raises(RuntimeError):
-            with budget.small_pages():
-                inside = toggle(False)  # the state inside, put back unchanged
-                toggle(inside)
-                raise RuntimeError("stop")
+        with pytest.raises(RuntimeError), budget.small_pages():
+            inside = toggle(False)  # the state inside, put back unchanged
+            toggle(inside)
+            raise RuntimeError("stop")
         after = toggle(True)
     finally:
         toggle(before)
