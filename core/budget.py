@@ -11,6 +11,7 @@ import ctypes
 import ctypes.util
 import importlib
 import math
+import threading
 
 import numpy as np
 
@@ -137,6 +138,8 @@ def _hugepage_toggle():
 
 
 _HUGEPAGES = _hugepage_toggle()
+_PAGES_LOCK = threading.Lock()
+_PAGES_STATE = {"depth": 0, "before": None}  # analyses inside small_pages; the hint before the first
 
 
 @contextlib.contextmanager
@@ -148,17 +151,23 @@ def small_pages():
     machine) faulting them in cost more system time than small pages: 0.9-1.2 s in one 256³
     analysis against 0.53-0.55 s, for about the same user time (docs/bench_core.md). The core
     allocates and frees its grids stage by stage, so it turns the hint off while it runs and
-    restores it after. The values computed are the same either way; where this NumPy has no
-    such switch nothing changes.
+    restores it when the last of any concurrent analyses leaves. The values computed are the
+    same either way; where this NumPy has no such switch nothing changes.
     """
     if _HUGEPAGES is None:
         yield
         return
-    before = _HUGEPAGES(False)
+    with _PAGES_LOCK:
+        if _PAGES_STATE["depth"] == 0:
+            _PAGES_STATE["before"] = _HUGEPAGES(False)
+        _PAGES_STATE["depth"] += 1
     try:
         yield
     finally:
-        _HUGEPAGES(before)
+        with _PAGES_LOCK:
+            _PAGES_STATE["depth"] -= 1
+            if _PAGES_STATE["depth"] == 0:
+                _HUGEPAGES(_PAGES_STATE["before"])
 
 
 def release_free_memory() -> None:

@@ -151,3 +151,23 @@ def test_small_pages_turns_numpys_huge_page_hint_off_inside_and_restores_it():
     finally:
         toggle(before)
     assert inside is False and after is True
+
+
+def test_small_pages_nested_restores_the_hint_when_the_last_block_leaves():
+    """Two analyses at once (nested blocks, as two threads would be): the hint stays off until
+    the outer block leaves, then comes back as it was before the first."""
+    toggle = budget._HUGEPAGES
+    if toggle is None:
+        pytest.skip("this NumPy has no _set_madvise_hugepage switch")
+    before = toggle(True)
+    try:
+        with budget.small_pages():
+            with budget.small_pages():
+                pass
+            between = toggle(False)  # the state after the inner block left
+            toggle(between)
+        after = toggle(True)
+    finally:
+        toggle(before)
+    assert between is False and after is True
+
