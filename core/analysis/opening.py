@@ -134,9 +134,9 @@ def _scratch(shapes, rmax: int, threads: int) -> list:
 
     Made once for the three passes, here, in the calling thread: arrays that worker threads
     allocate and free would stay in their own heaps and add to the peak, and pages freed
-    and asked for again between passes cost the system time of faulting them in anew
-    (about a third of the opening's time at 256³). Flat, so that every piece's arrays are
-    C-contiguous.
+    and asked for again between passes cost system time to fault in anew. Flat, so that
+    every piece's arrays are C-contiguous; each buffer is as long as the widest (the masks
+    use the first part only, and pages never touched take no memory).
     """
     need, sets = 1, 1
     for shape in shapes:
