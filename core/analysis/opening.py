@@ -297,16 +297,13 @@ def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
     """Write into ``late`` each ball that outlives its block, where it dies.
 
     ``late`` holds the keys on entry (the forward sweep left them there); each plane is read
-    and zeroed before any ball can die in it (balls die after their block), so it holds only
-    the late balls on return.
-
-    A ball marked in ``outlive`` matters after its block only if no later ball of its
-    block is at least as large (that one lives longer); each ball that still outlives is
-    dropped where it dies, in the next block. Of balls with the same end (consecutive) the
-    first is the largest, and the sweep goes backwards, so it is written last: the place
-    holds the largest. Balls that run off the line meet at its last voxel by their maximum; a
-    ball that ends there exactly lies before them on its line, so it is written after them,
-    and it outlives only if none of them is as large.
+    and zeroed before any ball can die in it (balls die after their block). A ball marked in
+    ``outlive`` matters after its block only if no later ball of its block is at least as
+    large (that one lives longer); each ball that still outlives is dropped where it dies, in
+    the next block. Of balls with the same end (consecutive) the first is the largest, and the
+    sweep goes backwards, so it is written last. Balls that run off the line meet at its last
+    voxel by their maximum; a ball that ends there exactly lies before them on its line, so it
+    is written after them, and it outlives only if none of them is as large.
     """
     n = r.shape[0]
     flat = late.reshape(n, -1)  # a view: the scratch is C-contiguous
@@ -322,13 +319,19 @@ def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
         idx = np.flatnonzero(o)
         vals = kk.reshape(-1)[idx]
         kk.fill(0)
-        if idx.size:
-            dies = (vals >> bits).astype(np.int64) + (k - 1)
-            inside = dies < n  # distinct ends give distinct places
-            flat[dies[inside], idx[inside]] = vals[inside]
-            if not inside.all():  # balls that run off the line die at its last voxel (in the next block)
-                off = ~inside
-                np.maximum.at(flat[n - 1], idx[off], vals[off])
+        if not idx.size:
+            continue
+        dies = (vals >> bits).astype(np.intp)
+        dies += k - 1
+        if dies.max() < n:  # distinct ends give distinct places: one flat put (the usual case)
+            dies *= flat.shape[1]
+            dies += idx
+            np.put(late.reshape(-1), dies, vals)
+            continue
+        inside = dies < n
+        flat[dies[inside], idx[inside]] = vals[inside]
+        off = ~inside  # balls that run off the line die at its last voxel (in the next block)
+        np.maximum.at(flat[n - 1], idx[off], vals[off])
 
 
 _SLAB = 1 << 18
