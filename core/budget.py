@@ -6,9 +6,12 @@ a grid is refused before anything large is allocated rather than failing half-wa
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
+import importlib
 import math
+import threading
 
 import numpy as np
 
@@ -118,6 +121,53 @@ def _malloc_trim():
 
 
 _TRIM = _malloc_trim()
+
+
+def _hugepage_toggle():
+    """NumPy's switch for ``madvise(MADV_HUGEPAGE)`` on large arrays (the one the environment
+    variable NUMPY_MADVISE_HUGEPAGE sets at import), or None where this NumPy has none."""
+    for name in ("numpy._core.multiarray", "numpy.core.multiarray"):
+        try:
+            module = importlib.import_module(name)
+        except ImportError:
+            continue
+        toggle = getattr(module, "_set_madvise_hugepage", None)
+        if toggle is not None:
+            return toggle
+    return None
+
+
+_HUGEPAGES = _hugepage_toggle()
+_PAGES_LOCK = threading.Lock()
+_PAGES_STATE = {"depth": 0, "before": None}  # analyses inside small_pages; the hint before the first
+
+
+@contextlib.contextmanager
+def small_pages():
+    """Within the block, NumPy asks for no transparent huge pages for its large arrays.
+
+    On Linux with ``transparent_hugepage`` set to ``madvise`` (a common default), NumPy marks
+    every array of 4 MB or more for huge pages. On the shared benchmark machine (a virtual
+    machine) faulting them in cost more system time than small pages: 0.9-1.2 s in one 256³
+    analysis against 0.53-0.55 s, for about the same user time (docs/bench_core.md). The core
+    allocates and frees its grids stage by stage, so it turns the hint off while it runs and
+    restores it when the last of any concurrent analyses leaves. The values computed are the
+    same either way; where this NumPy has no such switch nothing changes.
+    """
+    if _HUGEPAGES is None:
+        yield
+        return
+    with _PAGES_LOCK:
+        if _PAGES_STATE["depth"] == 0:
+            _PAGES_STATE["before"] = _HUGEPAGES(False)
+        _PAGES_STATE["depth"] += 1
+    try:
+        yield
+    finally:
+        with _PAGES_LOCK:
+            _PAGES_STATE["depth"] -= 1
+            if _PAGES_STATE["depth"] == 0:
+                _HUGEPAGES(_PAGES_STATE["before"])
 
 
 def release_free_memory() -> None:
