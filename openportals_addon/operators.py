@@ -42,6 +42,7 @@ def finish(scene, extraction, info, key):
     stats = dict(extraction.stats)
     stats["objects"] = len(info["objects"])
     stats["hidden"] = scene_mod.hidden_message(info.get("hidden", []))
+    stats["see_through"] = scene_mod.see_through_message(info)
     t = time.perf_counter()
     objects.build(scene, extraction)
     stats["seconds"]["blender_data"] = round(time.perf_counter() - t, 4)
@@ -66,8 +67,9 @@ def summary(stats):
     sealed = f" ({stats['sealed_regions']} sealed)" if stats.get("sealed_regions") else ""
     text = (f"OpenPortals: {stats['regions']} regions{sealed}, {stats['portals']} portals on a "
             f"{s[0]}x{s[1]}x{s[2]} grid in {stats['seconds']['total']:.2f} s")
-    text += f"; {stats['skipped']}" if stats.get("skipped") else ""
-    return text + (f"; {stats['hidden']}" if stats.get("hidden") else "")
+    for k in ("skipped", "see_through", "hidden"):
+        text += f"; {stats[k]}" if stats.get(k) else ""
+    return text
 
 
 class OPENPORTALS_OT_extract(bpy.types.Operator):

@@ -33,6 +33,7 @@ class OPENPORTALS_PT_main(_Base, bpy.types.Panel):
         col.prop(p, "source")
         if p.source == "COLLECTION":
             col.prop(p, "collection")
+        col.prop(p, "skip_see_through")
         col.prop(p, "bounds_object")
         if wm.openportals_stage:
             self.layout.prop(wm, "openportals_progress", text=f"{wm.openportals_stage.title()} (Esc cancels)",

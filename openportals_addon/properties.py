@@ -78,6 +78,11 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
         items=[("VISIBLE", "Visible Meshes", "Every visible mesh of the view layer, instances expanded"),
                ("COLLECTION", "Collection", "Only the objects of a chosen collection")])
     collection: PointerProperty(name="Collection", type=bpy.types.Collection)
+    skip_see_through: BoolProperty(
+        name="Glass Is Open", default=True,
+        description="Leave out the faces of see-through materials (a Glass, Transparent or Refraction BSDF, "
+                    "or a Principled BSDF with Transmission or Alpha, at the material output): a glazed window "
+                    "is an opening for light and rays")
     bounds_object: PointerProperty(name="Bounds", type=bpy.types.Object, poll=_is_mesh_like,
                                    description="Optional object whose bounding box is the grid")
     # Diagnostics

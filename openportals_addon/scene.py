@@ -1,6 +1,7 @@
 """What the add-on reads from Blender: the scene's triangles through the evaluated depsgraph
-(modifiers applied, instances expanded, world transforms, hidden objects skipped), the bounds
-object, the seeds of the reachable space, and Blender's BVH tree as a ray engine."""
+(modifiers applied, instances expanded, world transforms, hidden objects skipped, the faces of
+see-through materials left out unless asked), the bounds object, the seeds of the reachable
+space, and Blender's BVH tree as a ray engine."""
 
 import hashlib
 
@@ -11,7 +12,9 @@ GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 TAG = "openportals"  # custom property on every object the add-on makes: never gathered
 
 
-def _mesh_arrays(obj_eval):
+def _mesh_arrays(obj_eval, skip_see_through=False):
+    """``(vertices, triangles, faces left out)`` of an evaluated object, or None without faces.
+    With ``skip_see_through`` the triangles of its see-through material slots are left out."""
     me = obj_eval.to_mesh()
     try:
         if me is None or not len(me.polygons):
@@ -19,9 +22,51 @@ def _mesh_arrays(obj_eval):
         # a buffer of the property's own type (float32): foreach_get copies it in one block
         v = np.empty(len(me.vertices) * 3, np.float32)
         me.vertices.foreach_get("co", v)
-        return v.reshape(-1, 3).astype(np.float64), _triangles(me).reshape(-1, 3).astype(np.int64)
+        t = _triangles(me).reshape(-1, 3).astype(np.int64)
+        clear = [i for i, slot in enumerate(obj_eval.material_slots) if see_through(slot.material)]
+        dropped = 0
+        if skip_see_through and clear:
+            keep = ~np.isin(_triangle_materials(me), clear)
+            dropped = int((~keep).sum())
+            t = t[keep]
+        return v.reshape(-1, 3).astype(np.float64), t, dropped
     finally:
         obj_eval.to_mesh_clear()
+
+
+def _triangle_materials(me):
+    """The material slot of each triangle of :func:`_triangles`, in its order."""
+    if me.attributes.get(".corner_vert") is not None and len(me.loops) == 3 * len(me.polygons):
+        m = np.empty(len(me.polygons), np.int32)
+        me.polygons.foreach_get("material_index", m)
+        return m
+    m = np.empty(len(me.loop_triangles), np.int32)
+    me.loop_triangles.foreach_get("material_index", m)
+    return m
+
+
+SEE_THROUGH = {"BSDF_GLASS", "BSDF_TRANSPARENT", "BSDF_REFRACTION"}
+
+
+def see_through(material) -> bool:
+    """Whether light passes a material: the shader at its active output is a Glass, Transparent
+    or Refraction BSDF, or a Principled BSDF with Transmission or (1 - Alpha) of 0.5 or more."""
+    if material is None or material.node_tree is None:
+        return False
+    if bpy.app.version < (5, 0) and not material.use_nodes:  # 5.0 always uses nodes (the flag goes in 6.0)
+        return False
+    out = next((n for n in material.node_tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output), None)
+    if out is None or not out.inputs["Surface"].links:
+        return False
+    node = out.inputs["Surface"].links[0].from_node
+    if node.type in SEE_THROUGH:
+        return True
+    if node.type != "BSDF_PRINCIPLED":
+        return False
+    trans = node.inputs.get("Transmission Weight") or node.inputs.get("Transmission")
+    alpha = node.inputs.get("Alpha")
+    return bool((trans is not None and not trans.is_linked and trans.default_value >= 0.5)
+                or (alpha is not None and not alpha.is_linked and alpha.default_value <= 0.5))
 
 
 def _triangles(me):
@@ -77,6 +122,8 @@ def gather(context, scene=None, view_layer=None, settings=None):
         raise ValueError(f"No mesh to analyse: the {where} has no mesh object")
 
     dg = _depsgraph(context, scene, view_layer)
+    skip = bool(getattr(settings, "skip_see_through", False))
+    clear, see_through_faces = set(), 0
     vs, ts, names = [], [], set()
     offset = 0
     cache = {}
@@ -95,11 +142,16 @@ def gather(context, scene=None, view_layer=None, settings=None):
             continue
         key = ob.name
         if key not in cache:
-            cache[key] = _mesh_arrays(ob)
+            cache[key] = _mesh_arrays(ob, skip)
+            if cache[key] is not None and cache[key][2]:
+                clear.add(owner.name)
         arrays = cache[key]
         if arrays is None:
             continue
-        v, t = arrays
+        v, t, dropped = arrays
+        see_through_faces += dropped
+        if not len(t):
+            continue  # all of it see-through
         m = np.array(inst.matrix_world, np.float64)
         vs.append(v @ m[:3, :3].T + m[:3, 3])
         ts.append(t + offset)
@@ -115,8 +167,19 @@ def gather(context, scene=None, view_layer=None, settings=None):
     # hidden in the viewport (H) but rendered: left out, and the user is told (a hidden ceiling
     # is no ceiling, so the rooms under it open to the sky)
     hidden = sorted(o.name for o in candidates if o.hide_get(view_layer=view_layer) and not o.hide_render)
-    info = {"objects": sorted(names), "vertices": int(len(v)), "triangles": int(len(t)), "hidden": hidden}
+    info = {"objects": sorted(names), "vertices": int(len(v)), "triangles": int(len(t)), "hidden": hidden,
+            "see_through": sorted(clear), "see_through_triangles": see_through_faces}
     return v, t, info
+
+
+def see_through_message(info) -> str:
+    """'' or a sentence: the triangles of see-through materials left out, and whose."""
+    names = info.get("see_through", [])
+    if not names:
+        return ""
+    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    return (f"{info.get('see_through_triangles', 0)} triangles of see-through materials left out ({shown}): "
+            "glass is an opening (Glass Is Open)")
 
 
 def hidden_message(names):

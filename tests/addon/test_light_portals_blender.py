@@ -206,3 +206,48 @@ def test_snapping_with_blenders_bvh_tree_gives_the_same_rectangles(addon):
     for a, b in zip(bvh.exterior, emb.exterior):
         assert np.allclose(a.centre, b.centre, atol=1e-4) and np.allclose(a.normal, b.normal)
         assert np.allclose(np.abs(a.u) + np.abs(a.v), np.abs(b.u) + np.abs(b.v), atol=1e-4)
+
+
+def _pane(scene, lo, hi, shader):
+    """A thin box in a window, its material a ``shader`` node at the output."""
+    v, t = samples.box(lo, hi)
+    me = bpy.data.meshes.new("Pane")
+    me.from_pydata(v.tolist(), [], t.tolist())
+    me.update()
+    ob = bpy.data.objects.new("Pane", me)
+    scene.collection.objects.link(ob)
+    mat = bpy.data.materials.new("Glass")
+    if bpy.app.version < (5, 0) or mat.node_tree is None:
+        mat.use_nodes = True
+    nt = mat.node_tree
+    out = next(n for n in nt.nodes if n.type == "OUTPUT_MATERIAL")
+    node = nt.nodes.new(shader)
+    if shader == "ShaderNodeBsdfPrincipled":
+        node.inputs["Transmission Weight"].default_value = 1.0
+    nt.links.new(node.outputs[0], out.inputs["Surface"])
+    me.materials.append(mat)
+    return ob
+
+
+@pytest.mark.parametrize("shader", ["ShaderNodeBsdfGlass", "ShaderNodeBsdfPrincipled"])
+def test_a_glazed_window_is_an_opening(shader):
+    """The issue's room with a pane of glass in its window: Glass Is Open (the default) leaves
+    the pane out and finds the window; with it off the pane closes the room and nothing is made."""
+    from bench import light_portals_room as room
+
+    sample = room.issue_room()
+    scene = S.build(sample, world="uniform")
+    c, n, u, v = sd.passage_rectangle(sample, "window")
+    half = np.abs(u) + np.abs(v)
+    _pane(scene, c - half - [0, 0.11, 0], c + half - [0, 0.09, 0], shader)   # in the 0.2 m wall
+    objs, found = LP.make_light_portals(bpy.context, scene)
+    assert len(objs) == 1 and objs[0].data.size * objs[0].data.size_y == pytest.approx(1.0, rel=1e-3)
+    bpy.ops.openportals.extract()
+    assert "Pane" in scene.openportals.stats["see_through"]
+    scene.openportals.skip_see_through = False
+    before = _names()
+    with pytest.raises(ValueError, match="No opening to the world"):
+        LP.make_light_portals(bpy.context, scene)
+    assert _names() == before
+    bpy.ops.openportals.extract()
+    assert scene.openportals.stats["see_through"] == ""
