@@ -45,6 +45,9 @@ def _parser():
                         f"default {core.DEFAULT_MERGE}")
         sp.add_argument("--collection", help="only the objects of this collection")
         sp.add_argument("--bounds", help="name of an object whose bounding box is the grid")
+        sp.add_argument("--glass", choices=["open", "wall"],
+                        help="faces of see-through materials: left out, a glazed window is an opening (open), or "
+                             "kept as walls (wall); default: the scene's Glass Is Open setting (on)")
 
     def common(sp):
         sizes(sp)
@@ -160,9 +163,11 @@ def _scene(name):
     return s
 
 
-def apply_choices(scene, collection=None, bounds=None):
-    """Write the arguments that name Blender data into the scene's OpenPortals settings."""
+def apply_choices(scene, collection=None, bounds=None, glass=None):
+    """Write the arguments that name Blender data, and ``--glass``, into the scene's settings."""
     p = scene.openportals
+    if glass is not None:
+        p.skip_see_through = glass == "open"
     if collection is not None:
         c = bpy.data.collections.get(collection)
         if c is None:
@@ -176,12 +181,12 @@ def apply_choices(scene, collection=None, bounds=None):
 
 
 def extract(out_dir, scene=None, formats=("ply", "json", "gltf"), render_png=None, save=None, collection=None,
-            bounds=None, **overrides):
+            bounds=None, glass=None, **overrides):
     """Extract portals of ``scene`` (default: the active one), make the objects, write the
     exports into ``out_dir``. ``overrides`` are :class:`core.Settings` keywords for this run
     (the scene's panel settings are left as they are). Returns ``(extraction, {format: path})``."""
     scene = scene or bpy.context.scene
-    apply_choices(scene, collection, bounds)
+    apply_choices(scene, collection, bounds, glass)
     ex = operators.extract_scene(bpy.context, scene, progress=operators._progress_printer, **overrides)
     paths = export.export_all(scene, ex, out_dir, formats=tuple(formats))
     if render_png:
@@ -193,8 +198,9 @@ def extract(out_dir, scene=None, formats=("ply", "json", "gltf"), render_png=Non
     with open(os.path.join(out_dir, "stats.json"), "w") as f:
         json.dump(stats, f, indent=1)
     paths["stats"] = os.path.join(out_dir, "stats.json")
-    if stats.get("skipped"):
-        print(f"OpenPortals: warning: {stats['skipped']}", file=sys.stderr, flush=True)
+    for k in ("skipped", "see_through", "hidden"):
+        if stats.get(k):
+            print(f"OpenPortals: warning: {stats[k]}", file=sys.stderr, flush=True)
     return ex, paths
 
 
@@ -240,10 +246,10 @@ def _run(a) -> dict:
     if a.cmd == "extract":
         _open(a)
         _, paths = extract(a.out, _scene(a.scene), formats=formats, render_png=a.render, save=a.save,
-                           collection=a.collection, bounds=a.bounds, **ov)
+                           collection=a.collection, bounds=a.bounds, glass=a.glass, **ov)
         return paths
     return demo(a.out, blend=a.blend, engine=a.engine, samples=a.samples, size=size, formats=formats,
-                save=a.save, collection=a.collection, bounds=a.bounds, **ov)
+                save=a.save, collection=a.collection, bounds=a.bounds, glass=a.glass, **ov)
 
 
 def _light_portals(a, ov) -> dict:
@@ -252,7 +258,7 @@ def _light_portals(a, ov) -> dict:
     check_out_blend(a.out)
     _open(a)
     scene = _scene(a.scene)
-    apply_choices(scene, a.collection, a.bounds)
+    apply_choices(scene, a.collection, a.bounds, a.glass)
     objs, found = light_portals.make_light_portals(bpy.context, scene, min_size=a.min_size, **ov)
     bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(a.out), copy=True)
     print(f"OpenPortals: {len(objs)} light portal(s), {len(found.interior)} interior opening(s) not used"

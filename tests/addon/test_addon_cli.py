@@ -81,3 +81,47 @@ def test_light_portals_command_writes_a_copy_with_the_lights(tmp_path):
     r = _run("tools.openportals", "light-portals", "--blend", sample, "--out", str(tmp_path / "x.txt"),
              tmp_path=tmp_path)
     assert r.returncode == 2 and ".blend" in r.stderr
+
+
+GLAZE = """
+import sys, bpy, numpy as np
+sys.path.insert(0, sys.argv[1])
+from core.scenes import daylit as sd, samples
+bpy.ops.wm.open_mainfile(filepath=sys.argv[2])
+c, n, u, v = sd.passage_rectangle(sd.daylit(), "window_small")
+half = np.abs(u) + np.abs(v) + np.abs(n) * 0.01
+lo, hi = c - half - n * 0.1, c + half - n * 0.1          # a pane in the middle of the 0.2 m wall
+vv, tt = samples.box(lo, hi)
+me = bpy.data.meshes.new("Pane"); me.from_pydata(vv.tolist(), [], tt.tolist()); me.update()
+ob = bpy.data.objects.new("Pane", me); bpy.context.scene.collection.objects.link(ob)
+mat = bpy.data.materials.new("Glass")
+if mat.node_tree is None:
+    mat.use_nodes = True
+nt = mat.node_tree
+out = next(x for x in nt.nodes if x.type == "OUTPUT_MATERIAL")
+nt.links.new(nt.nodes.new("ShaderNodeBsdfGlass").outputs[0], out.inputs["Surface"])
+me.materials.append(mat)
+bpy.ops.wm.save_as_mainfile(filepath=sys.argv[3])
+"""
+
+
+def test_glass_flag_of_the_command_line(tmp_path):
+    """A pane of glass in daylit's small window: an opening by default (4 portals), a wall with
+    --glass wall (3); the extraction warns about the glass it left out."""
+    glazed = tmp_path / "glazed.blend"
+    r = subprocess.run([sys.executable, "-c", GLAZE, ROOT, os.path.join(ROOT, "sample_blends", "daylit.blend"),
+                        str(glazed)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    check = ("import bpy, sys; bpy.ops.wm.open_mainfile(filepath=sys.argv[1]); "
+             "c = bpy.data.collections['OpenPortals Light Portals']; "
+             "print('PORTALS', sum(o.data.cycles.is_portal for o in c.objects))")
+    for flag, want in ((), 4), (("--glass", "wall"), 3):
+        out = tmp_path / f"lit{len(flag)}.blend"
+        r = _run("tools.openportals", "light-portals", "--blend", str(glazed), "--out", str(out), *flag,
+                 tmp_path=tmp_path)
+        assert r.returncode == 0, r.stderr[-2000:]
+        r = subprocess.run([sys.executable, "-c", check, str(out)], capture_output=True, text=True, timeout=120)
+        assert f"PORTALS {want}" in r.stdout, (flag, r.stdout[-500:], r.stderr[-2000:])
+    r = _run("tools.openportals", "extract", "--blend", str(glazed), "--out", str(tmp_path / "ex"),
+             "--resolution", "64", tmp_path=tmp_path)
+    assert r.returncode == 0 and "see-through" in r.stderr and "Pane" in r.stderr, r.stderr[-2000:]
