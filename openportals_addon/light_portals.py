@@ -14,6 +14,7 @@ from bpy.props import FloatProperty
 from mathutils import Matrix
 
 from .. import core
+from . import scene as scene_mod
 from . import session
 from .operators import Refused, reporting
 from .scene import TAG
@@ -172,6 +173,20 @@ def make_light_portals(context, scene=None, min_size=None, **overrides):
     return build_light_portals(scene, found.exterior), found
 
 
+def glass_note(scene) -> str:
+    """'' or a warning: see-through objects whose Shadow ray visibility is on. Cycles' shadow rays
+    stop at glass, so a portal over a glazed window guides no light through it (measured on the
+    issue's room with a Glass pane: the same error as no portal at 32 samples, half the light)."""
+    names = sorted(o.name for o in scene.objects if o.type == "MESH" and o.visible_shadow
+                   and any(scene_mod.see_through(slot.material) for slot in o.material_slots))
+    if not names:
+        return ""
+    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    return (f"; {len(names)} see-through object{'s' if len(names) != 1 else ''} ({shown}) stop Cycles' "
+            "shadow rays: turn off their Shadow ray visibility (Object > Visibility) so the portals' light "
+            "passes the glass")
+
+
 def frame_note(found) -> str:
     """'' or how the openings were measured, for a turned building."""
     if not found.frame:
@@ -199,8 +214,10 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
                 objs, found = make_light_portals(context, min_size=self.min_size or None)
         except Refused:
             return {"CANCELLED"}
-        self.report({"INFO"}, f"OpenPortals: {len(objs)} light portal{'s' if len(objs) != 1 else ''} "
-                              f"({len(found.interior)} interior openings not used){frame_note(found)}")
+        glass = glass_note(context.scene)
+        self.report({"WARNING"} if glass else {"INFO"},
+                    f"OpenPortals: {len(objs)} light portal{'s' if len(objs) != 1 else ''} "
+                    f"({len(found.interior)} interior openings not used){frame_note(found)}{glass}")
         return {"FINISHED"}
 
 

@@ -242,6 +242,11 @@ def test_a_glazed_window_is_an_opening(shader):
     _pane(scene, c - half - [0, 0.11, 0], c + half - [0, 0.09, 0], shader)   # in the 0.2 m wall
     objs, found = LP.make_light_portals(bpy.context, scene)
     assert len(objs) == 1 and objs[0].data.size * objs[0].data.size_y == pytest.approx(1.0, rel=1e-3)
+    # Cycles' shadow rays stop at glass: the user is told to let them through
+    assert "Pane" in LP.glass_note(scene) and "Shadow ray visibility" in LP.glass_note(scene)
+    bpy.data.objects["Pane"].visible_shadow = False
+    assert LP.glass_note(scene) == ""
+    bpy.data.objects["Pane"].visible_shadow = True
     bpy.ops.openportals.extract()
     assert "Pane" in scene.openportals.stats["see_through"]
     scene.openportals.skip_see_through = False
