@@ -14,7 +14,7 @@ import numpy as np
 
 from .analysis.parallel import resolve_threads
 from .analysis.pipeline import analyze_checked
-from .extract import extract, settings_grid
+from .extract import settings_grid
 from .lights.frame import turn, turned, wall_frame
 from .lights.portals import LightPortals, light_portals
 from .settings import Settings
@@ -58,15 +58,14 @@ def extract_light_portals(vertices, triangles, settings: Settings | None = None,
     settings = (settings or Settings()).replace(border="empty", merge=0)
     v = np.asarray(vertices, dtype=np.float64)
     a = wall_frame(v, triangles) if angle is None else float(angle)
-    if a == 0.0:
-        res = extract(v, triangles, settings).analysis
-        return light_portals(res, min_size=min_size, mesh=RayScene(v, triangles, backend=rays))
-    back = turn(a)
-    square = v @ back  # row by row back^T v: the walls onto the axes
-    settings = _turned_settings(settings, back)
-    grid = settings_grid(clean_mesh(square, triangles), settings)
+    if a:
+        back = turn(a)
+        v = v @ back  # row by row back^T v: the walls onto the axes
+        settings = _turned_settings(settings, back)
+    grid = settings_grid(clean_mesh(v, triangles), settings)  # as core.extract makes it, without polygons
     res = analyze_checked(grid, "empty", settings.labeling, resolve_threads(settings.threads), 0)
-    return turned(light_portals(res, min_size=min_size, mesh=RayScene(square, triangles, backend=rays)), a)
+    found = light_portals(res, min_size=min_size, mesh=RayScene(v, triangles, backend=rays))
+    return turned(found, a) if a else found
 
 
 def _turned_settings(settings: Settings, back) -> Settings:

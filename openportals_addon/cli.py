@@ -263,8 +263,9 @@ def _light_portals(a, ov) -> dict:
     bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(a.out), copy=True)
     print(f"OpenPortals: {len(objs)} light portal(s), {len(found.interior)} interior opening(s) not used"
           f"{light_portals.frame_note(found)}")
-    if light_portals.glass_note(scene):
-        print(f"OpenPortals: warning{light_portals.glass_note(scene)[1:]}", file=sys.stderr, flush=True)
+    glass = light_portals.glass_note(scene)
+    if glass:
+        print(f"OpenPortals: warning{glass[1:]}", file=sys.stderr, flush=True)
     return {"blend": a.out}
 
 

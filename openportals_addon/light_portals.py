@@ -181,7 +181,7 @@ def glass_note(scene) -> str:
                    and any(scene_mod.see_through(slot.material) for slot in o.material_slots))
     if not names:
         return ""
-    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    shown = scene_mod.first_names(names)
     return (f"; {len(names)} see-through object{'s' if len(names) != 1 else ''} ({shown}) stop Cycles' "
             "shadow rays: turn off their Shadow ray visibility (Object > Visibility) so the portals' light "
             "passes the glass")

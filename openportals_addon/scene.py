@@ -23,9 +23,10 @@ def _mesh_arrays(obj_eval, skip_see_through=False):
         v = np.empty(len(me.vertices) * 3, np.float32)
         me.vertices.foreach_get("co", v)
         t = _triangles(me).reshape(-1, 3).astype(np.int64)
-        clear = [i for i, slot in enumerate(obj_eval.material_slots) if see_through(slot.material)]
+        clear = [i for i, slot in enumerate(obj_eval.material_slots)
+                 if skip_see_through and see_through(slot.material)]
         dropped = 0
-        if skip_see_through and clear:
+        if clear:
             keep = ~np.isin(_triangle_materials(me), clear)
             dropped = int((~keep).sum())
             t = t[keep]
@@ -34,9 +35,17 @@ def _mesh_arrays(obj_eval, skip_see_through=False):
         obj_eval.to_mesh_clear()
 
 
+def _corner_verts(me):
+    """The corner-vertex attribute of a mesh made only of triangles (its own tessellation), or None."""
+    corner = me.attributes.get(".corner_vert") if len(me.loops) == 3 * len(me.polygons) else None
+    if corner is not None and corner.data_type == "INT" and corner.domain == "CORNER":
+        return corner
+    return None
+
+
 def _triangle_materials(me):
     """The material slot of each triangle of :func:`_triangles`, in its order."""
-    if me.attributes.get(".corner_vert") is not None and len(me.loops) == 3 * len(me.polygons):
+    if _corner_verts(me) is not None:
         m = np.empty(len(me.polygons), np.int32)
         me.polygons.foreach_get("material_index", m)
         return m
@@ -73,8 +82,8 @@ def _triangles(me):
     """The loop triangles' vertex indices, flat int32. A mesh made only of triangles is its own
     tessellation, corner by corner, read in one block from its corner-vertex attribute;
     ``loop_triangles.foreach_get`` reads element by element (0.5 s a million triangles)."""
-    corner = me.attributes.get(".corner_vert") if len(me.loops) == 3 * len(me.polygons) else None
-    if corner is not None and corner.data_type == "INT" and corner.domain == "CORNER":
+    corner = _corner_verts(me)
+    if corner is not None:
         t = np.empty(len(me.loops), np.int32)
         corner.data.foreach_get("value", t)
         return t
@@ -177,16 +186,21 @@ def see_through_message(info) -> str:
     names = info.get("see_through", [])
     if not names:
         return ""
-    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    shown = first_names(names)
     return (f"{info.get('see_through_triangles', 0)} triangles of see-through materials left out ({shown}): "
             "glass is an opening (Glass Is Open)")
+
+
+def first_names(names, n=3) -> str:
+    """``names`` for a message: the first ``n``, and how many more."""
+    return ", ".join(names[:n]) + (f" and {len(names) - n} more" if len(names) > n else "")
 
 
 def hidden_message(names):
     """'' or a sentence for the info area: the rendered meshes hidden in the viewport, left out."""
     if not names:
         return ""
-    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    shown = first_names(names)
     return (f"{len(names)} mesh{'es' if len(names) != 1 else ''} hidden in the viewport but rendered "
             f"left out ({shown}): a hidden wall or ceiling is an opening here; unhide (Alt+H) to include")
 

@@ -12,10 +12,12 @@ rectangles back into the world with :func:`turned`.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..voxels.mesh import clean_mesh
-from .portals import LightPortal, LightPortals
+from .portals import LightPortals
 
 VERTICAL = 0.5      # faces whose normal's z is below this (in size) count as walls
 DOMINANT = 0.2      # ... and their directions must agree this much (mean resultant of 4 theta)
@@ -65,7 +67,6 @@ def turned(portals: LightPortals, angle) -> LightPortals:
     back = turn(angle)
 
     def world(r):
-        return LightPortal(back @ r.centre, back @ r.normal, back @ r.u, back @ r.v, r.area, r.axis, r.portals,
-                           r.regions)
-    return LightPortals(tuple(world(r) for r in portals.exterior), tuple(world(r) for r in portals.interior),
-                        portals.exterior_labels, portals.skipped, float(angle))
+        return replace(r, centre=back @ r.centre, normal=back @ r.normal, u=back @ r.u, v=back @ r.v)
+    return replace(portals, exterior=tuple(map(world, portals.exterior)), interior=tuple(map(world, portals.interior)),
+                   frame=float(angle))

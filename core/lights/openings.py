@@ -39,25 +39,29 @@ class _Slices:
             self._cache[key] = (lab, area, edge)
         return self._cache[key]
 
+    def mask(self, axis, s, ids):
+        """Bool 2-D: the pixels of slice ``s`` in its components ``ids``."""
+        return np.isin(self.get(axis, s)[0], ids)
+
     def regions(self, axis, s):
         """Region label of each component of slice ``s`` (one pixel's; 0 for the scene)."""
         key = (axis, s)
         if key not in self._regions:
-            lab2 = self.get(axis, s)[0]
-            rep = np.zeros(len(self.get(axis, s)[1]), self.lab.dtype)
+            lab2, area, _ = self.get(axis, s)
+            rep = np.zeros(len(area), self.lab.dtype)
             rep[lab2.ravel()] = np.take(self.lab, s, axis=axis).ravel()
             rep[0] = 0
             self._regions[key] = rep
         return self._regions[key]
 
-    def section(self, axis, s, pix, rep=None, keep=None):
+    def section(self, axis, s, pix, keep=None):
         """Components of slice ``s`` meeting pixels ``pix`` (2, n): (ids, area, touches border);
-        with ``keep`` only those whose region (``rep``: per component) it marks."""
+        with ``keep`` (bool per region label) only those in the regions it marks."""
         lab, area, edge = self.get(axis, s)
         ids = np.unique(lab[pix[0], pix[1]])
         ids = ids[ids > 0]
         if keep is not None:
-            ids = ids[keep[rep[ids]]]
+            ids = ids[keep[self.regions(axis, s)[ids]]]
         return ids, int(area[ids].sum()), bool(edge[ids].any())
 
 
@@ -79,10 +83,7 @@ def _sections(slices, vox, shape, keep=None):
         b, c = _lateral(axis)
         pix = np.unique(vox[:, [b, c]], axis=0).T
         for s in range(max(0, lo[axis] - margin), min(shape[axis], hi[axis] + margin + 1)):
-            if keep is None:
-                ids, area, edge = slices.section(axis, s, pix)
-            else:
-                ids, area, edge = slices.section(axis, s, pix, slices.regions(axis, s), keep)
+            ids, area, edge = slices.section(axis, s, pix, keep)
             if area and not edge:
                 out.append((area, axis, s, ids))
     out.sort(key=lambda x: x[:3])
@@ -101,8 +102,7 @@ class OpeningScene:
         """Whether the section ``ids`` of slice ``t`` is the world's side."""
         if self.outside is None:
             return edge
-        lab = self.slices.get(axis, t)[0]
-        return bool(np.take(self.outside, t, axis=axis)[np.isin(lab, ids)].any())
+        return bool(np.take(self.outside, t, axis=axis)[self.slices.mask(axis, t, ids)].any())
 
     def labels_at(self, axis, t, pix):
         sl = np.take(self.lab, t, axis=axis)[pix[0], pix[1]]
@@ -142,7 +142,7 @@ def _walk(sc, axis, s, pix, n):
                     nxt = sc.slices.section(axis, u, side.pix)
                     side.world = bool(nxt[1]) and _is_world(sc, axis, u, nxt[0], nxt[2], side.pix)
             return side
-        side.last, side.pix = t, np.nonzero(np.isin(sc.slices.get(axis, t)[0], ids))
+        side.last, side.pix = t, np.nonzero(sc.slices.mask(axis, t, ids))
     return side
 
 
@@ -220,8 +220,7 @@ def _walled_near(sc, axis, s, sec):
         if 0 <= t < sc.lab.shape[axis]:
             ids, area, _ = sc.slices.section(axis, t, pix)
             if area and area < WIDENS * len(pix[0]):
-                best = max(best, _walled(np.take(sc.slices.empty, t, axis=axis),
-                                         np.isin(sc.slices.get(axis, t)[0], ids)))
+                best = max(best, _walled(np.take(sc.slices.empty, t, axis=axis), sc.slices.mask(axis, t, ids)))
     return best
 
 
@@ -263,7 +262,7 @@ def _opening(sc, axis, s, ids):
     Returns (kind, rect, regions, (tunnel, face)): the tunnel's extent along ``axis`` and the
     side the wall's face at the rectangle's plane looks to, for :mod:`core.lights.snap`.
     """
-    sec = np.isin(sc.slices.get(axis, s)[0], ids)
+    sec = sc.slices.mask(axis, s, ids)
     if _walled_near(sc, axis, s, sec) < WALLED:
         return None  # a gap between objects standing in a room (table legs), not a hole in a wall
     pix = np.nonzero(sec)
@@ -306,22 +305,27 @@ def _tightest(sc, axis, lo, hi, pix):
         ids, area, _ = sc.slices.section(axis, t, pix)
         if not area:
             continue
-        sec = np.nonzero(np.isin(sc.slices.get(axis, t)[0], ids))
+        sec = np.nonzero(sc.slices.mask(axis, t, ids))
         box = (np.ptp(sec[0]) + 1) * (np.ptp(sec[1]) + 1)
         if box < best_area:
             best, best_area = sec, box
     return best
 
 
+def _slice_centre(sc, axis, k):
+    """World coordinate along ``axis`` of the centre of slice ``k``."""
+    return float(sc.origin[axis] + sc.vs * (k + 0.5))
+
+
 def _tunnel(sc, axis, lo, hi):
     """World coordinates along ``axis`` of the centres of the tunnel's first and last slices."""
-    return tuple(float(sc.origin[axis] + sc.vs * (k + 0.5)) for k in (lo.last, hi.last))
+    return _slice_centre(sc, axis, lo.last), _slice_centre(sc, axis, hi.last)
 
 
 def _mouth(sc, axis, end):
     """A shaft's mouth, where its rectangle is sized: the centre of its last slice (a roof that
     slopes into a court narrows below it, so no deeper slice counts)."""
-    x = float(sc.origin[axis] + sc.vs * (end.last + 0.5))
+    x = _slice_centre(sc, axis, end.last)
     return x, x
 
 

@@ -24,7 +24,7 @@ Every rectangle is in world units: ``origin`` is the min corner of voxel (0, 0, 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cc3d
 import numpy as np
@@ -157,8 +157,7 @@ def _snapped(rays, r, tunnel, face, vs):
     """Rectangle ``r`` snapped to the triangles (:func:`core.lights.snap.snap_rectangle`)."""
     c, half = snap_rectangle(rays, r.axis, r.centre, np.abs(r.u) + np.abs(r.v), tunnel, face, vs)
     u, v = (np.where(w != 0, np.sign(w) * half, 0.0) for w in (r.u, r.v))
-    return LightPortal(c, r.normal, u, v, float(4 * np.linalg.norm(u) * np.linalg.norm(v)), r.axis,
-                       r.portals, r.regions)
+    return replace(r, centre=c, u=u, v=v, area=float(4 * np.linalg.norm(u) * np.linalg.norm(v)))
 
 
 def _ray_scene(mesh):
@@ -284,8 +283,7 @@ def _dedupe(rects, vs, worldward=False):
             kept.append(r)
         else:
             k = kept[twin]
-            kept[twin] = LightPortal(k.centre, k.normal, k.u, k.v, k.area, k.axis,
-                                     tuple(sorted(set(k.portals) | set(r.portals))), k.regions)
+            kept[twin] = replace(k, portals=tuple(sorted(set(k.portals) | set(r.portals))))
     return sorted(kept, key=lambda r: -r.area)
 
 
