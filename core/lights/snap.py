@@ -25,13 +25,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from .openings import _lateral
+
 LINES, DEPTHS = 9, 8   # rays per edge: lines across the opening x depths through the tunnel
 SPAN = 0.8             # the lines cover this middle share of the opening's other side
 INWARD = 2             # an edge may move this many voxels into the opening, one out of it
 
 
-def _lateral(axis):
-    return [b for b in range(3) if b != axis]
+def _pairs(axis):
+    """The two lateral axes of ``axis``, each with the other: [(b, c), (c, b)]."""
+    b, c = _lateral(axis)
+    return [(b, c), (c, b)]
 
 
 def snap_rectangle(rays, axis, centre, half, tunnel, face, vs):
@@ -51,8 +55,7 @@ def snap_rectangle(rays, axis, centre, half, tunnel, face, vs):
     centre, half = np.array(centre, float), np.array(half, float)
     out_c, out_h = centre.copy(), half.copy()
     depths = np.linspace(tunnel[0], tunnel[1], DEPTHS) if tunnel[1] > tunnel[0] else np.array([tunnel[0]])
-    for b in _lateral(axis):
-        c = next(x for x in _lateral(axis) if x != b)
+    for b, c in _pairs(axis):
         across = centre[c] + half[c] * SPAN * np.linspace(-1, 1, LINES)
         lo, hi = centre[b] - half[b], centre[b] + half[b]
         for sign in (-1, 1):
@@ -87,8 +90,7 @@ def _edge(rays, axis, b, c, edge, sign, across, depths, vs):
 def _plane(rays, axis, centre, half, face, vs):
     """The wall's face beside the opening (median hit), or None."""
     pts = []
-    for b in _lateral(axis):
-        c = next(x for x in _lateral(axis) if x != b)
+    for b, c in _pairs(axis):
         along = centre[c] + half[c] * SPAN * np.linspace(-1, 1, LINES)
         for sign in (-1, 1):
             for step in (1.0, 2.0):
