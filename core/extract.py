@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .analysis import workers
 from .analysis.parallel import resolve_threads
 from .analysis.pipeline import analyze_checked
 from .analysis.result import AnalysisResult
@@ -102,14 +103,17 @@ def extract_stages(vertices, triangles, settings: Settings | None = None):
     seconds = {}
     yield "voxelize", 0.0
     t = time.perf_counter()
+    threads = resolve_threads(settings.threads)
+    sized = (settings.voxel_size, settings.narrowest_opening) != (None, None)  # the resolution unknown yet
+    if sized or settings.resolution ** 3 >= workers.MIN_VOXELS:
+        workers.warm(threads)  # the analysis' worker processes start while the scene is voxelized
     mesh = clean_mesh(vertices, triangles)
     grid = settings_grid(mesh, settings)
     seconds["voxelize"] = time.perf_counter() - t
 
     yield "analyze", 0.3
     t = time.perf_counter()
-    res = analyze_checked(grid, settings.border, settings.labeling, resolve_threads(settings.threads),
-                          settings.merge)
+    res = analyze_checked(grid, settings.border, settings.labeling, threads, settings.merge)
     seconds.update({k: float(x) for k, x in res.stats["seconds"].items()})
     seconds["analyze"] = time.perf_counter() - t
 
@@ -157,6 +161,7 @@ def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
         "border": settings.border,
         "reassigned_voxels": res.stats["reassigned_voxels"],
         "threads": res.stats["threads"],
+        "processes": res.stats.get("processes", 0),
     }
 
 

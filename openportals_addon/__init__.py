@@ -8,6 +8,7 @@ lives in the core (``from .. import core``: the repository root is the extension
 
 import bpy
 
+from .. import core
 from . import cli, light_portals, operators, panels, properties
 
 _cli_handle = None
@@ -36,3 +37,4 @@ def unregister():
     light_portals.unregister()
     operators.unregister()
     properties.unregister()
+    core.analysis.workers.shutdown()  # the analysis' worker processes, if any were started

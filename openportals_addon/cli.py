@@ -40,6 +40,9 @@ def _parser():
         size.add_argument("--narrowest-opening", type=float, metavar="WIDTH",
                           help="choose the resolution that keeps an opening this wide open (scene units, > 0)")
         sp.add_argument("--budget-mb", type=float, help="memory budget in MB (> 0)")
+        sp.add_argument("--threads", type=int, metavar="N",
+                        help="cores for the analysis, 0 for every core (default: the add-on's Threads preference); "
+                             "the result is the same for any count")
         sp.add_argument("--labeling", choices=["forest", "opening", "watershed"])
         sp.add_argument("--merge", type=float, help="level of the region hierarchy, 0 (the paper's regions) to 1; "
                         f"default {core.DEFAULT_MERGE}")
@@ -86,6 +89,10 @@ def overrides_of(a) -> dict:
         if not a.budget_mb > 0:
             raise UsageError(f"--budget-mb must be a positive number of MB (> 0); got {a.budget_mb:g}")
         ov["max_bytes"] = int(a.budget_mb * 2**20)
+    if getattr(a, "threads", None) is not None:
+        if a.threads < 0:
+            raise UsageError(f"--threads must be 0 (every core) or a whole number of cores; got {a.threads}")
+        ov["threads"] = a.threads or None
     for key in ("border", "labeling", "merge"):
         if getattr(a, key, None) is not None:
             ov[key] = getattr(a, key)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..voxels.grid import as_solid
+from . import shared, workers
 from .parallel import contiguous, copy_into, resolve_threads, run
 from .validate import check_border, distance_dtype
 
@@ -69,16 +70,25 @@ def chessboard_distance(solid, *, border: str = "empty", threads=1) -> np.ndarra
             "the grid holds no scene voxel, so no distance is defined with border='empty'; "
             "use border='solid' to treat the outside of the grid as scene"
         )
+    threads = resolve_threads(threads)
+    if threads == 1:
+        return _relax(_initial(solid, border))
+    try:
+        return _relax_parallel(_initial(solid, border), threads)
+    except workers.WorkerError:  # a worker process ended (killed, out of memory): again, on threads
+        return _relax_parallel(_initial(solid, border), threads, processes=False)
+
+
+def _initial(solid: np.ndarray, border: str) -> np.ndarray:
+    """0 on S, and on the border the distance to the grid's outside if that is scene; a
+    distance larger than any elsewhere."""
     dt = distance_dtype(solid.shape)
     far = max(solid.shape)  # larger than any distance on the grid
     dist = np.full(solid.shape, far, dtype=dt)
     dist[solid] = 0
     if border == "solid":
         np.minimum(dist, _distance_to_outside(solid.shape, dt), out=dist)
-    threads = resolve_threads(threads)
-    if threads == 1:
-        return _relax(dist)
-    return _relax_parallel(dist, threads)
+    return dist
 
 
 def _distance_to_outside(shape, dt) -> np.ndarray:
@@ -107,10 +117,25 @@ def _relax(dist: np.ndarray) -> np.ndarray:
     return dist
 
 
-def _relax_parallel(dist: np.ndarray, threads: int) -> np.ndarray:
-    """The six half-sweeps in groups on threads, each group on its own copy; their minimum."""
+def _relax_parallel(dist: np.ndarray, threads: int, processes: bool = True) -> np.ndarray:
+    """The six half-sweeps in groups, each group on its own copy; their minimum. The groups
+    run in worker processes (:mod:`core.analysis.workers`) where those can start, else on
+    threads."""
     units = [(axis, step) for step in (1, -1) for axis in range(3) if dist.shape[axis] >= 2]
     groups = min(threads, MAX_GROUPS, len(units))
+    procs = workers.pool(groups, 2 * dist.nbytes) if processes and dist.size >= workers.MIN_VOXELS else None
+    if procs is not None:  # the first group here, the others in worker processes
+        # The sweeps along z (on a transposed copy) first, here; the others in the workers.
+        order = sorted(units, key=lambda u: u[0] != 2)
+        plan = [order[g * len(order) // (procs.size + 1):(g + 1) * len(order) // (procs.size + 1)]
+                for g in range(procs.size + 1)]
+        with shared.arena(True) as new:
+            maps = [copy_into(new(dist.shape, dist.dtype), dist, threads) for _ in plan[1:]]
+            procs.run(_half_sweeps_task, [(m, p) for m, p in zip(maps, plan[1:])],
+                      local=lambda: _half_sweeps(dist, plan[0], _work(dist, plan[0])))
+            for m in maps:
+                np.minimum(dist, m, out=dist)
+        return dist
     if dist.size // max(dist.shape) < _MIN_PLANE:
         groups = 1
     if groups <= 1:
@@ -119,8 +144,7 @@ def _relax_parallel(dist: np.ndarray, threads: int) -> np.ndarray:
     # Every large array is made here, in the calling thread: arrays that worker threads
     # allocate and free would stay in their own heaps and add to the peak.
     maps = [dist] + [dist.copy() for _ in plan[1:]]
-    works = [np.empty(np.moveaxis(dist, 2, 0).shape, dist.dtype) if any(a == 2 for a, _ in p) else None
-             for p in plan]
+    works = [_work(dist, p) for p in plan]
     run([lambda m=m, p=p, w=w: _half_sweeps(m, p, w) for m, p, w in zip(maps, plan, works)], threads)
     del works
     for m in maps[1:]:
@@ -128,16 +152,29 @@ def _relax_parallel(dist: np.ndarray, threads: int) -> np.ndarray:
     return dist
 
 
+def _work(dist: np.ndarray, units):
+    """The z-first scratch copy that the sweeps ``units`` need, or None."""
+    return np.empty(np.moveaxis(dist, 2, 0).shape, dist.dtype) if any(a == 2 for a, _ in units) else None
+
+
+def _half_sweeps_task(dist: np.ndarray, units) -> None:
+    """A worker process's group of :func:`_relax_parallel` (``dist`` in shared memory)."""
+    _half_sweeps(dist, units, _work(dist, units))
+
+
 def _half_sweeps(dist: np.ndarray, units, work) -> None:
     """Sweep ``dist`` in place along each ``(axis, step)`` of ``units``, in order; ``work``
-    is an array of ``dist``'s shape with axis 2 first (for the sweeps along axis 2)."""
+    is an array of ``dist``'s shape with axis 2 first, for the sweeps along axis 2 (those
+    next to each other in ``units`` share one copy there and back)."""
     a = np.empty(max(dist.shape) ** 2, dist.dtype)
     b = np.empty_like(a)
-    for axis, step in units:
+    for i, (axis, step) in enumerate(units):
         if axis == 2:
-            copy_into(work, np.moveaxis(dist, 2, 0), 1)
+            if i == 0 or units[i - 1][0] != 2:
+                copy_into(work, np.moveaxis(dist, 2, 0), 1)
             _sweep(work, step, a, b)
-            copy_into(np.moveaxis(dist, 2, 0), work, 1)
+            if i == len(units) - 1 or units[i + 1][0] != 2:
+                copy_into(np.moveaxis(dist, 2, 0), work, 1)
         else:
             _sweep(np.moveaxis(dist, axis, 0), step, a, b)
 

@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-import queue
 from dataclasses import dataclass
 
 import numpy as np
 
-from .parallel import contiguous, resolve_threads, run, slabs
+from . import shared, workers
+from .centres import centres
+from .parallel import contiguous, copy_into, resolve_threads, run, slabs
 
 # Lines per thread at least. Each NumPy call of a sweep works on one plane of a slab; below
 # about 2**17 elements it lasts a few microseconds, and handing the GIL between threads
 # costs more than that (measured: 2 threads slower than 1 on 65,536-element calls, about
 # 1.7x faster on 524,288). So a 256³ grid (65,536 lines) runs its passes on one thread and
-# a 512³ grid on two. The tests lower it, and _SLAB, to split even tiny grids.
+# a 512³ grid on two. The tests lower it to split even tiny grids.
 _MIN_LINES = 1 << 17
 _CACHE_LINES = 1 << 16  # lines swept together on one thread (see _dilate_slab)
 
@@ -29,10 +30,14 @@ class OpeningForest:
     forest : (nx, ny, nz) int32 array (int64 for grids of 2**31 voxels or more)
         Flat C-order index of the parent Ωf(x). ``forest[x] == x`` for roots
         (Ω∞(x) = D∞(x)) and for scene voxels.
+    processes : int
+        Worker processes that swept beside this one (:mod:`core.analysis.workers`); 0 when
+        the passes ran in this process only.
     """
 
     opening: np.ndarray
     forest: np.ndarray
+    processes: int = 0
 
 
 def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
@@ -99,20 +104,36 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
         raise ValueError(f"grid axis of {max(dist.shape)} voxels is longer than supported (32767)")
     threads = resolve_threads(threads)
     rmax = int(dist.max()) if dist.size else 0
+    procs = workers.pool(threads, 8 * dist.size) if dist.size >= workers.MIN_VOXELS else None
+    if procs is not None:
+        try:
+            return _opening_forest(dist, rmax, threads, procs)
+        except workers.WorkerError:  # a worker ended (killed, out of memory): once more, on threads
+            pass
+    return _opening_forest(dist, rmax, threads, None)
+
+
+def _opening_forest(dist, rmax: int, threads: int, procs) -> OpeningForest:
+    """:func:`opening_forest` after its checks; with ``procs``, large grids on several
+    cores sweep in worker processes, on arrays in shared memory."""
     # Pass along z on a copy with z first (planes contiguous); then along y on a view of the
     # grid in its own layout (each plane a stack of contiguous rows) and along x, both in place.
-    src = {}
-    scratch = _scratch([np.moveaxis(dist, a, 0).shape for a in (2, 1, 0)], rmax, threads)
-    rad = contiguous(np.moveaxis(dist, 2, 0), threads, np.uint16)
-    src[2] = _dilate_axis(rad, rmax, threads, scratch)
-    rad = contiguous(np.moveaxis(rad, 0, 2), threads)
-    src[1] = _dilate_axis(np.moveaxis(rad, 1, 0), rmax, threads, scratch)
-    src[0] = _dilate_axis(rad, rmax, threads, scratch)
-    del scratch
-    opening = contiguous(rad, threads, dist.dtype)
-    del rad
-    forest = _centres(src, opening, dist, threads)
-    return OpeningForest(opening=opening, forest=forest)
+    shapes = [np.moveaxis(dist, a, 0).shape for a in (2, 1, 0)]
+    with shared.arena(procs is not None) as new:
+        scratch = _scratch(shapes, rmax, threads, procs)
+        rad = copy_into(new(shapes[0], np.uint16), np.moveaxis(dist, 2, 0), threads)
+        src = {2: _dilate_axis(rad, rmax, threads, scratch, new, procs)}
+        rad = copy_into(new(dist.shape, np.uint16), np.moveaxis(rad, 0, 2), threads)
+        src[1] = _dilate_axis(np.moveaxis(rad, 1, 0), rmax, threads, scratch, new, procs)
+        src[0] = _dilate_axis(rad, rmax, threads, scratch, new, procs)
+        del scratch
+        if procs is not None:
+            procs.run(workers.drop_scratch, [()] * procs.size)
+        forest = centres(src, dist.shape, threads, new, procs)
+        del src
+        opening = contiguous(rad, threads, dist.dtype)
+        del rad
+    return OpeningForest(opening=opening, forest=forest, processes=procs.size if procs is not None else 0)
 
 
 def _key_dtype(n: int, rmax: int):
@@ -121,16 +142,21 @@ def _key_dtype(n: int, rmax: int):
     return bits, (np.uint16 if top < 2**16 else np.uint32)
 
 
-def _plan(shape, threads: int):
-    """The slabs of rows (one per thread) and the rows of a piece of a pass over ``shape``."""
+def _plan(shape, threads: int, procs=None):
+    """The slabs of rows (one per thread, or per worker process and the caller) and the rows
+    of a piece of a pass over ``shape``."""
     n, rows, cols = shape
-    parts = slabs(rows, threads, max(1, _MIN_LINES // max(1, cols)))
+    if procs is not None:
+        parts = slabs(rows, procs.size + 1)
+    else:
+        parts = slabs(rows, threads, max(1, _MIN_LINES // max(1, cols)))
     step = max(1, min(_CACHE_LINES // max(1, cols), max(s.stop - s.start for s in parts)))
     return parts, step
 
 
-def _scratch(shapes, rmax: int, threads: int) -> list:
-    """Byte buffers for the scratch of the passes over ``shapes``, one set of five per slab.
+def _scratch(shapes, rmax: int, threads: int, procs=None) -> list:
+    """Byte buffers for the scratch of the passes over ``shapes``, one set of five per slab
+    swept in this process.
 
     Made once for the three passes, here, in the calling thread: arrays that worker threads
     allocate and free would stay in their own heaps and add to the peak, and pages freed
@@ -140,13 +166,18 @@ def _scratch(shapes, rmax: int, threads: int) -> list:
     """
     need, sets = 1, 1
     for shape in shapes:
-        parts, step = _plan(shape, threads)
-        width = np.dtype(_key_dtype(shape[0], rmax)[1]).itemsize
-        need, sets = max(need, shape[0] * step * shape[2] * width), max(sets, len(parts))
+        parts, step = _plan(shape, threads, procs)
+        need = max(need, _scratch_bytes(shape, step, rmax))
+        sets = max(sets, 1 if procs is not None else len(parts))
     return [tuple(np.empty(need, np.uint8) for _ in range(5)) for _ in range(sets)]
 
 
-def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, scratch=None) -> np.ndarray:
+def _scratch_bytes(shape, step: int, rmax: int) -> int:
+    return shape[0] * step * shape[2] * np.dtype(_key_dtype(shape[0], rmax)[1]).itemsize
+
+
+def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, scratch=None, new=np.empty,
+                 procs=None) -> np.ndarray:
     """One separable pass along axis 0 of ``rad`` (uint16, (n, A, B), rows along B
     contiguous; it may be a view), in place.
 
@@ -154,16 +185,28 @@ def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, scratch=None) -> 
     and returns the position along the axis of the voxel that holds it (uint16, a new
     C-contiguous array of ``rad``'s shape). A key ``(radius << bits) | position`` orders
     balls by radius, then by position. Each thread takes a slab of rows (axis 1).
-    ``scratch``: buffers from :func:`_scratch` (made here if None).
+    ``scratch``: buffers from :func:`_scratch` (made here if None). With ``procs`` (a
+    :class:`core.analysis.workers.Pool`; ``rad`` and the arrays ``new`` makes then in
+    shared memory) the workers take a slab each and this process the first.
     """
     bits, kdt = _key_dtype(rad.shape[0], rmax)
-    out_src = np.empty(rad.shape, np.uint16)
-    parts, step = _plan(rad.shape, threads)
+    out_src = new(rad.shape, np.uint16)
+    parts, step = _plan(rad.shape, threads, procs)
     if scratch is None:
-        scratch = _scratch([rad.shape], rmax, threads)
-    run([lambda s=s, w=w: _dilate_slab(rad, bits, kdt, out_src, w, s, step) for s, w in zip(parts, scratch)],
-        threads)
+        scratch = _scratch([rad.shape], rmax, threads, procs)
+    tasks = [lambda s=s, w=w: _dilate_slab(rad, bits, kdt, out_src, w, s, step) for s, w in zip(parts, scratch)]
+    if procs is None:
+        run(tasks, threads)
+    else:
+        procs.run(_dilate_task, [(rad, out_src, rmax, s.start, s.stop, step) for s in parts[1:]], local=tasks[0])
     return out_src
+
+
+def _dilate_task(rad, out_src, rmax: int, lo: int, hi: int, step: int) -> None:
+    """A worker process's slab of :func:`_dilate_axis`: the rows ``lo:hi``."""
+    bits, kdt = _key_dtype(rad.shape[0], rmax)
+    bufs = workers.scratch(_scratch_bytes(rad.shape, step, rmax), 5)
+    _dilate_slab(rad, bits, kdt, out_src, bufs, slice(lo, hi), step)
 
 
 def _dilate_slab(rad, bits, kdt, out_src, scratch, s: slice, step: int) -> None:
@@ -332,69 +375,3 @@ def _drop_late_balls(r, bits: int, kdt, outlive, stays, late) -> None:
         flat[dies[inside], idx[inside]] = vals[inside]
         off = ~inside  # balls that run off the line die at its last voxel (in the next block)
         np.maximum.at(flat[n - 1], idx[off], vals[off])
-
-
-_SLAB = 1 << 18
-
-
-def _centres(src: dict, opening: np.ndarray, dist: np.ndarray, threads: int = 1) -> np.ndarray:
-    """Compose the per-pass source positions into the flat index of each voxel's parent.
-
-    ``src[a]`` is in the layout of the pass along ``a`` (axis ``a`` first, the others in
-    order): the voxel (c0, x1, x2) got its ball along y from (c0, c1, x2), which got it
-    along z from (c0, c1, c2). Done by slabs of x planes (on threads), which only read
-    ``src``, so the slabs do not depend on each other and the temporaries stay small.
-    """
-    n0, n1, n2 = opening.shape
-    idx = np.int32 if opening.size < 2**31 else np.int64
-    forest = np.empty(opening.shape, idx)
-    if not forest.size:
-        return forest
-    flat = [src[a].reshape(-1) for a in (0, 1, 2)]
-    # Slabs of about _SLAB voxels: small temporaries, and all of them made here, in the
-    # calling thread, one set per worker (a worker thread's heap would keep what it frees).
-    per = max(1, min(n0, _SLAB // (n1 * n2)))
-    parts = [slice(a, min(a + per, n0)) for a in range(0, n0, per)]
-    size = per * n1 * n2
-    spare = queue.SimpleQueue()
-    for _ in range(min(threads, len(parts))):
-        spare.put((np.empty(size, idx), np.empty(size, np.uint16), np.empty(size, np.uint16),
-                   np.empty(size, bool)))
-    ramp = np.arange(size, dtype=idx)
-    offsets = (np.arange(n1, dtype=idx).reshape(n1, 1) * (n0 * n2) + np.arange(n2, dtype=idx),
-               np.arange(n2, dtype=idx) * (n0 * n1))
-
-    def task(s):
-        scratch = spare.get()
-        _centres_slab(flat, opening, dist, forest, s, offsets, ramp, scratch)
-        spare.put(scratch)
-
-    run([lambda s=s: task(s) for s in parts], threads)
-    return forest
-
-
-def _centres_slab(flat, opening, dist, forest, s: slice, offsets, ramp, scratch) -> None:
-    """:func:`_centres` on the x planes ``s``; ``scratch`` holds a slab's temporaries."""
-    n0, n1, n2 = opening.shape
-    m = (s.stop - s.start) * n1 * n2
-    shape = (s.stop - s.start, n1, n2)
-    tmp, c1, c2, root = (a[:m].reshape(shape) for a in scratch)
-    out = forest[s]
-    c0 = flat[0].reshape(opening.shape)[s]  # natural layout (the pass along x had x first)
-    # c1 = src1[x1, c0, x2]
-    np.multiply(c0, n2, out=out, dtype=out.dtype, casting="unsafe")
-    out += offsets[0]
-    np.take(flat[1], out, out=c1, mode="clip")
-    # c2 = src2[x2, c0, c1]
-    np.multiply(c0, n1, out=out, dtype=out.dtype, casting="unsafe")
-    out += c1
-    out += offsets[1]
-    np.take(flat[2], out, out=c2, mode="clip")
-    # flat index (c0 * n1 + c1) * n2 + c2
-    np.multiply(c0, n1, out=out, dtype=out.dtype, casting="unsafe")
-    out += c1
-    out *= n2
-    out += c2
-    np.equal(opening[s], dist[s], out=root)  # roots, and S, where both are 0, are their own parents
-    np.add(ramp[:m].reshape(shape), s.start * n1 * n2, out=tmp)
-    np.copyto(out, tmp, where=root)

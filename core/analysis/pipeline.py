@@ -138,7 +138,7 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
     times["hierarchy"] = time.perf_counter() - t
     stats = {"shape": tuple(int(n) for n in solid.shape), "seconds": times, "regions": len(regions),
              "portals": len(portals), "paper_regions": len(regions), "reassigned_voxels": moved,
-             "detached_parts": parts, "threads": threads}
+             "detached_parts": parts, "threads": threads, "processes": of.processes}
     res = AnalysisResult(grid=grid, distance=dist, opening=of.opening, parents=of.forest, region_roots=rr,
                          labels=leaves, portals=portals, regions=regions, border=border, labeling=labeling,
                          stats=stats, paper_labels=leaves, leaf_roots=roots, hierarchy=tree, merge=0.0,

@@ -445,6 +445,31 @@ def test_thread_preference_reaches_the_core(ajar, addon):
         prefs.threads = 0
 
 
+def test_two_threads_sweep_in_a_worker_process_with_the_same_result(ajar, addon, monkeypatch):
+    """In Blender the worker processes start from its Python (sys.executable), import the
+    installed extension's core from its folder, and give the one-thread extraction exactly."""
+    bpy = ajar
+    workers = addon.core.analysis.workers
+    monkeypatch.setattr(workers, "MIN_VOXELS", 1)
+    monkeypatch.setattr(workers, "MAX_WORKERS", 2)
+    prefs = bpy.context.preferences.addons[addon.__name__].preferences
+    props = bpy.context.scene.openportals
+    try:
+        prefs.threads = 1
+        bpy.ops.openportals.extract()
+        one = (dict(props.stats), len(bpy.data.objects))
+        prefs.threads = 2
+        bpy.ops.openportals.extract()
+        two = (dict(props.stats), len(bpy.data.objects))
+    finally:
+        prefs.threads = 0
+        workers.shutdown()
+    assert one[0]["processes"] == 0 and two[0]["processes"] == 1
+    for key in ("regions", "portals", "paper_regions", "reassigned_voxels"):
+        assert one[0][key] == two[0][key], key
+    assert one[1] == two[1]
+
+
 def test_gather_reads_the_loop_triangles_of_every_kind_of_mesh(bpy_empty, addon):
     """All-triangle meshes are read from their corner-vertex attribute in one block; the result
     is Blender's own tessellation, the same as ``loop_triangles``, for those and for meshes of

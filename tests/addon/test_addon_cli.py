@@ -46,6 +46,7 @@ def test_failure_exit_codes(tmp_path):
     (["--resolution", "0"], "1 to 32767"), (["--resolution", "-5"], "1 to 32767"),
     (["--voxel-size", "0"], "> 0"), (["--budget-mb", "0"], "> 0"), (["--narrowest-opening", "-1"], "> 0"),
     (["--formats", "ply,obj"], "unknown format"), (["--merge", "2"], "from 0"),
+    (["--threads", "-1"], "0 (every core)"),
 ])
 def test_out_of_range_arguments_are_refused_before_any_work(tmp_path, args, message):
     out = tmp_path / "out"

@@ -121,6 +121,27 @@ def test_cli_extract(blender_root, installed_user, two_rooms_blend, tmp_path, sc
     print(scene, counts, f"{proc.seconds:.1f} s")
 
 
+def test_cli_extract_sweeps_in_worker_processes(blender_root, installed_user, two_rooms_blend, tmp_path):
+    """Debian's Blender (its sys.executable is the system's python3.13) starts the analysis'
+    worker process for a grid of more than 2**22 voxels, and the result is the one-thread one."""
+    if os.cpu_count() < 2:
+        pytest.skip("one core: no worker process")
+    stats = {}
+    for threads in (1, 2):
+        out = tmp_path / f"out{threads}"
+        proc = blender_root.blender("-b", two_rooms_blend, "-c", EXTENSION_ID, "extract", "--resolution", "300",
+                                    "--threads", str(threads), "--out", out, user_resources=installed_user,
+                                    timeout=300)
+        path = out / "stats.json"
+        assert path.is_file(), f"no stats.json\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+        stats[threads] = json.loads(path.read_text())
+    assert stats[1]["processes"] == 0 and stats[2]["processes"] == 1, (stats[1]["processes"], stats[2]["processes"])
+    assert max(stats[2]["shape"]) > 300 and stats[2]["threads"] == 2
+    for key in ("regions", "portals", "paper_regions", "reassigned_voxels", "shape"):
+        assert stats[1][key] == stats[2][key], key
+    print("workers", stats[2]["shape"], stats[2]["seconds"]["analyze"], stats[1]["seconds"]["analyze"])
+
+
 def _png_stats(blender_root, png: Path, user) -> dict:
     """Size and colour statistics of a PNG, read by the real Blender (no imaging library needed)."""
     expr = ("import bpy, json, numpy as np; "

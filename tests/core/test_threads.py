@@ -7,21 +7,29 @@ import oracles
 import pytest
 
 import core
+import core.analysis.centres
 import core.analysis.distance
 import core.analysis.labeling
 import core.analysis.opening
 import core.analysis.parallel
+import core.analysis.workers
 import core.scenes.synthetic
 from core.analysis.parallel import resolve_threads, slabs
 
 
-@pytest.fixture
-def tiny_slabs(monkeypatch):
+@pytest.fixture(params=["threads", "processes"])
+def tiny_slabs(monkeypatch, request):
     """Split even the tiny test grids into one slab per line / plane / voxel chunk, so that
-    every threaded path really runs in pieces."""
+    every threaded path really runs in pieces; the sweeps on threads, or in worker
+    processes (as many as asked, whatever the cores)."""
+    if request.param == "processes":
+        monkeypatch.setattr(core.analysis.workers, "MIN_VOXELS", 1)
+        monkeypatch.setattr(core.analysis.workers, "MAX_WORKERS", 8)
+    else:
+        monkeypatch.setattr(core.analysis.workers, "MIN_VOXELS", 2**62)
     monkeypatch.setattr(core.analysis.opening, "_MIN_LINES", 1)
     monkeypatch.setattr(core.analysis.distance, "_MIN_PLANE", 1)
-    monkeypatch.setattr(core.analysis.opening, "_SLAB", 1)
+    monkeypatch.setattr(core.analysis.centres, "_SLAB", 1)
     monkeypatch.setattr(core.analysis.labeling, "_CHUNK", 3)
     monkeypatch.setattr(core.analysis.parallel, "MIN_SLAB", 1)
 
@@ -98,7 +106,7 @@ def test_lines_swept_by_small_pieces_give_the_whole_sweep(monkeypatch):
 def test_a_larger_grid_in_a_few_large_slabs(monkeypatch):
     """A grid of rooms with portals, split as a 512³ grid would be (a few slabs of many lines)."""
     monkeypatch.setattr(core.analysis.opening, "_MIN_LINES", 300)
-    monkeypatch.setattr(core.analysis.opening, "_SLAB", 5000)
+    monkeypatch.setattr(core.analysis.centres, "_SLAB", 5000)
     monkeypatch.setattr(core.analysis.distance, "_MIN_PLANE", 300)
     solid = core.scenes.synthetic.two_rooms(40, seed=3, height=40)
     one = core.analyze(solid, threads=1)

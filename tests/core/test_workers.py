@@ -1,0 +1,147 @@
+"""core.analysis.workers: the sweeps in worker processes on shared memory give the one-thread
+result bit for bit, leave no shared memory behind, and fall back to threads when a worker
+cannot start, cannot be reached or fails."""
+
+import os
+import signal
+import stat
+import sys
+
+import numpy as np
+import pytest
+
+import core
+import core.analysis.workers as workers
+import core.scenes.synthetic
+from core.analysis import distance, opening, shared
+
+
+@pytest.fixture
+def procs(monkeypatch):
+    """Processes for grids of any size, as many as asked; a fresh pool, ended afterwards."""
+    monkeypatch.setattr(workers, "MIN_VOXELS", 1)
+    monkeypatch.setattr(workers, "MAX_WORKERS", 4)
+    workers.shutdown()
+    monkeypatch.setitem(workers._POOL, "failed", False)
+    yield
+    workers.shutdown()
+
+
+def _shm_names():
+    return set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
+
+
+def _same(a, b):
+    for name in ("distance", "opening", "parents", "region_roots", "labels"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype, name
+        np.testing.assert_array_equal(x, y, err_msg=name)
+    assert [p.regions for p in a.portals] == [p.regions for p in b.portals]
+    for p, q in zip(a.portals, b.portals):
+        np.testing.assert_array_equal(p.faces, q.faces)
+    assert a.regions == b.regions
+
+
+@pytest.mark.parametrize("border", ["empty", "solid"])
+def test_worker_processes_give_the_one_thread_result(procs, border):
+    before = _shm_names()
+    solid = core.scenes.synthetic.two_rooms(36, seed=5, height=30)
+    one = core.analyze(solid, border=border, threads=1)
+    for t in (2, 3, 4):
+        p = workers.pool(t)
+        assert p is not None and p.size == t - 1
+        tasks = p.tasks
+        _same(one, core.analyze(solid, border=border, threads=t))
+        # the distance's groups (at most 3), the opening's three passes, scratch and centres
+        assert p.tasks - tasks == min(t, distance.MAX_GROUPS) - 1 + (t - 1) * 5
+    assert len(one.portals) > 0
+    assert not shared._ARRAYS
+    assert _shm_names() <= before  # no shared memory left behind
+
+
+def test_the_forest_and_the_maps_outlive_the_shared_memory_names(procs):
+    solid = core.scenes.synthetic.two_rooms(24, seed=2, height=20)
+    res = core.analyze(solid, threads=2)
+    ref = core.analyze(solid, threads=1)
+    assert not shared._ARRAYS or all(name not in _shm_names() for name in shared._ARRAYS)
+    np.testing.assert_array_equal(res.parents, ref.parents)
+    res.parents.copy()  # still mapped and readable after the names are gone
+    del res
+
+
+def test_a_dead_worker_makes_the_stage_run_again_on_threads(procs, monkeypatch):
+    solid = core.scenes.synthetic.two_rooms(28, seed=4, height=24)
+    d = core.chessboard_distance(solid, threads=1)
+    ref = core.opening_forest(d, threads=1)
+    p = workers.pool(2)
+    pid = p.pids()[0]
+    os.kill(pid, signal.SIGKILL)
+    p._procs[0].wait()
+    monkeypatch.setattr(workers, "pool", lambda *a, **k: p)  # hand out the pool with the dead worker
+    got = opening.opening_forest(d, threads=2)
+    np.testing.assert_array_equal(got.opening, ref.opening)
+    np.testing.assert_array_equal(got.forest, ref.forest)
+    assert p.broken
+    np.testing.assert_array_equal(distance.chessboard_distance(solid, threads=2), d)
+    monkeypatch.undo()
+    assert not shared._ARRAYS
+
+
+def test_a_worker_killed_between_analyses_is_started_again(procs):
+    solid = core.scenes.synthetic.two_rooms(24, seed=6, height=20)
+    ref = core.analyze(solid, threads=1)
+    first = workers.pool(2)
+    os.kill(first.pids()[0], signal.SIGKILL)
+    first._procs[0].wait()
+    _same(ref, core.analyze(solid, threads=2))
+    second = workers.pool(2)
+    assert second is not first and second.tasks > 0
+
+
+def test_a_failure_inside_a_worker_is_raised_with_its_traceback(procs):
+    p = workers.pool(2)
+    with pytest.raises(workers.WorkerError, match="AttributeError"):
+        p.run(opening._dilate_task, [(None, None, 3, 0, 1, 1)])
+    assert p.broken
+    assert workers.pool(2) is not p  # a broken pool is replaced
+
+
+def test_only_core_functions_and_shared_arrays_go_to_a_worker(procs):
+    p = workers.pool(2)
+    with pytest.raises(ValueError, match="not a function of the core"):
+        p.run(np.add, [()])
+    with pytest.raises(ValueError, match="shared memory"):
+        p.run(workers.drop_scratch, [(np.zeros(3),)])
+    assert not p.broken
+
+
+def test_no_python_means_threads(procs, monkeypatch):
+    monkeypatch.setattr(sys, "executable", "/usr/bin/blender")
+    assert workers.pool(2) is None
+    solid = core.scenes.synthetic.two_rooms(20, seed=1, height=16)
+    _same(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
+
+
+def test_a_worker_that_cannot_start_is_given_up_once(procs, monkeypatch, tmp_path):
+    fake = tmp_path / "python3"
+    fake.write_text("#!/bin/sh\nexit 3\n")
+    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
+    monkeypatch.setattr(sys, "executable", str(fake))
+    assert workers.pool(2) is None
+    assert workers._POOL["failed"]
+    solid = core.scenes.synthetic.two_rooms(20, seed=1, height=16)
+    _same(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
+
+
+def test_too_little_shared_memory_means_threads(procs):
+    if not os.path.isdir("/dev/shm"):
+        pytest.skip("no /dev/shm on this system")
+    import shutil
+    assert workers.pool(2, nbytes=shutil.disk_usage("/dev/shm").free) is None
+
+
+def test_one_core_or_one_thread_starts_no_process(procs, monkeypatch):
+    assert workers.pool(1) is None
+    monkeypatch.setattr(workers, "MAX_WORKERS", 1)
+    assert workers.pool(4) is None
+    assert workers._POOL["pool"] is None
