@@ -27,6 +27,12 @@ CORE_BYTES_PER_VOXEL = 25
 # each thread its stack and heap (measured: 2.5-5 MB a thread at resolution 128).
 CORE_FIXED_BYTES = 8 * 2**20
 CORE_THREAD_BYTES = 4 * 2**20
+# Grids of at least this many voxels, analysed on several cores, sweep in worker processes
+# (core.analysis.workers), one fewer than the threads; each costs its interpreter, NumPy and the
+# core (measured: 40 MB resident once started). Their share of the sweeps' scratch is in the
+# bytes per voxel (it is what a second thread's was).
+PROCESS_MIN_VOXELS = 1 << 22
+CORE_PROCESS_BYTES = 48 * 2**20
 
 # Peak bytes per voxel of core.voxelize: the bool grid itself, the fill's parity grids
 # (three bool grids and a uint8 count) and core.keep_reachable's labels (uint32).
@@ -181,17 +187,23 @@ def release_free_memory() -> None:
         _TRIM(0)
 
 
-def analysis_bytes(shape, threads: int = 1) -> int:
+def analysis_bytes(shape, threads: int = 1, processes=None) -> int:
     """Peak bytes of :func:`core.analyze` on a grid of ``shape`` with ``threads`` threads, the
-    grid itself not counted.
+    grid itself not counted, its worker processes counted (``processes``; None: as the
+    analysis would start them, ``threads - 1`` for a grid of :data:`PROCESS_MIN_VOXELS` or more).
 
     Examples
     --------
     >>> analysis_bytes((100, 100, 100)) == 100**3 * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES + CORE_THREAD_BYTES
     True
+    >>> analysis_bytes((200, 200, 200), 2) - analysis_bytes((200, 200, 200), 2, processes=0) == CORE_PROCESS_BYTES
+    True
     """
-    return (math.prod(int(n) for n in shape) * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES
-            + max(1, int(threads)) * CORE_THREAD_BYTES)
+    voxels, threads = math.prod(int(n) for n in shape), max(1, int(threads))
+    if processes is None:
+        processes = threads - 1 if voxels >= PROCESS_MIN_VOXELS else 0
+    return (voxels * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES + threads * CORE_THREAD_BYTES
+            + max(0, int(processes)) * CORE_PROCESS_BYTES)
 
 
 def check_analysis(shape, max_bytes=None, threads: int = 1) -> None:
@@ -220,7 +232,7 @@ or raise max_bytes
     if need <= limit:
         return
     shape = tuple(int(n) for n in shape)
-    fixed = analysis_bytes((0,), threads)
+    fixed = analysis_bytes((0,), threads, processes=threads - 1 if math.prod(shape) >= PROCESS_MIN_VOXELS else 0)
     fits = resolution_that_fits(shape, max(0, limit - fixed), per_voxel=CORE_BYTES_PER_VOXEL)
     if fits:
         advice = (f"the largest grid of the same proportions that fits has {fits} voxels along its "

@@ -32,12 +32,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..budget import PROCESS_MIN_VOXELS, release_free_memory
 from . import shared
 from .parallel import cpu_count
 
 # Grids smaller than this (about 161³) run on threads: their analysis takes a few tenths of a
 # second, what starting a worker costs the first time. The tests lower it.
-MIN_VOXELS = 1 << 22
+MIN_VOXELS = PROCESS_MIN_VOXELS
 MAX_WORKERS = None  # at most this many processes in all (None: one per core); the tests raise it
 STARTUP_SECONDS = 60.0  # a worker that has not imported NumPy and the core by then is given up
 _PACKAGE = __name__.rsplit(".", 2)[0]  # "core", or the name Blender gives it ("bl_ext....core")
@@ -305,7 +306,6 @@ def scratch(nbytes: int, count: int) -> list:
 def drop_scratch() -> None:
     """Free a worker's scratch (at the end of the opening's passes)."""
     _SCRATCH[:] = []
-    from ..budget import release_free_memory
     release_free_memory()
 
 

@@ -94,34 +94,43 @@ CHILD = textwrap.dedent("""
         for line in open("/proc/self/status"):
             if line.startswith(field + ":"):
                 return int(line.split()[1]) * 1024
+    from core.analysis import workers
+    procs = None
+    if {processes}:  # worker processes even for this grid, started before the peak is reset
+        workers.MIN_VOXELS, workers.MAX_WORKERS = 1, {threads}
+        procs = workers.pool({threads})
+        procs.run(workers.peak_memory, [()] * procs.size)
     gc.collect()
     open("/proc/self/clear_refs", "w").write("5")  # the peak from here on
     base = status("VmRSS")
     res = core.analyze(solid, threads={threads})
-    print(json.dumps({{"shape": solid.shape, "peak": status("VmHWM") - base,
-                      "regions": res.stats["regions"]}}))
+    workers_peak = sum(procs.run(workers.peak_memory, [()] * procs.size)) if procs else 0
+    print(json.dumps({{"shape": solid.shape, "peak": status("VmHWM") - base + workers_peak,
+                      "processes": res.stats["processes"], "regions": res.stats["regions"]}}))
 """)
 
 
-def _measured_peak(path, res, threads):
+def _measured_peak(path, res, threads, processes=False):
     code = CHILD.format(root=str(ROOT), tests=str(ROOT / "tests" / "core"), path=str(path), res=res,
-                        threads=threads)
+                        threads=threads, processes=processes)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 @pytest.mark.skipif(not Path("/proc/self/clear_refs").exists(), reason="needs Linux /proc to measure the peak")
 @pytest.mark.parametrize("name", ["oa_rpg3dm2", "sponza_crytek_lowpoly"])
-@pytest.mark.parametrize("threads", [1, 2])
-def test_the_budget_bounds_the_peak_of_a_real_scene(name, threads):
+@pytest.mark.parametrize("threads, processes", [(1, False), (2, False), (2, True)])
+def test_the_budget_bounds_the_peak_of_a_real_scene(name, threads, processes):
     """A mid-size grid (resolution 192, 1.9-3.8 M voxels) of a real scene with hundreds of regions:
     the peak resident set of the analysis stays within core.budget, and the budget is not so
-    loose that it would refuse grids that fit."""
+    loose that it would refuse grids that fit. With a worker process, its own peak is added
+    (the sum of the two peaks: they fall in different stages, so the true peak is lower)."""
     path = scene_path(name)
     if path is None:
         pytest.skip(f"the shared scene {name} is not there (../shared/scenes beside the checkout)")
-    got = _measured_peak(path, 192, threads)
-    need = budget.analysis_bytes(got["shape"], threads)
+    got = _measured_peak(path, 192, threads, processes)
+    assert got["processes"] == (1 if processes else 0)
+    need = budget.analysis_bytes(got["shape"], threads, processes=got["processes"])
     assert got["regions"] > 100
     assert got["peak"] <= need, (got, need)
     assert got["peak"] >= 0.6 * need, (got, need)
