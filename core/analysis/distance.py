@@ -125,10 +125,7 @@ def _relax_parallel(dist: np.ndarray, threads: int, processes: bool = True) -> n
     groups = min(threads, MAX_GROUPS, len(units))
     procs = workers.pool(groups, 2 * dist.nbytes) if processes and dist.size >= workers.MIN_VOXELS else None
     if procs is not None:  # the first group here, the others in worker processes
-        # The sweeps along z (on a transposed copy) first, here; the others in the workers.
-        order = sorted(units, key=lambda u: u[0] != 2)
-        plan = [order[g * len(order) // (procs.size + 1):(g + 1) * len(order) // (procs.size + 1)]
-                for g in range(procs.size + 1)]
+        plan = _balanced(units, procs.size + 1)
         with shared.arena(True) as new:
             maps = [copy_into(new(dist.shape, dist.dtype), dist, threads) for _ in plan[1:]]
             procs.run(_half_sweeps_task, [(m, p) for m, p in zip(maps, plan[1:])],
@@ -150,6 +147,19 @@ def _relax_parallel(dist: np.ndarray, threads: int, processes: bool = True) -> n
     for m in maps[1:]:
         np.minimum(dist, m, out=dist)
     return dist
+
+
+def _balanced(units, groups: int) -> list:
+    """``units`` in ``groups`` groups of about equal cost, the two sweeps along an axis in one
+    group: along z they share one transposed copy there and back, which costs about twice as
+    much as both sweeps (measured at 256³), so a z pair weighs 3 and another pair 1."""
+    pairs = [[u for u in units if u[0] == a] for a in (2, 0, 1)]  # the heaviest first
+    plan, load = [[] for _ in range(groups)], [0] * groups
+    for pair in (p for p in pairs if p):
+        g = max(range(groups), key=lambda i: (-load[i], i))  # the least loaded, the last first
+        plan[g] += pair
+        load[g] += 3 if pair[0][0] == 2 else 1
+    return [p for p in plan if p] or [[]]
 
 
 def _work(dist: np.ndarray, units):
