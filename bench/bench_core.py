@@ -71,42 +71,32 @@ def _cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def _children_cpu(procs) -> float:
-    """CPU seconds of the worker processes so far (Linux /proc; 0 without workers)."""
-    if procs is None:
-        return 0.0
-    tick = os.sysconf("SC_CLK_TCK")
-    total = 0.0
-    for pid in (procs.whole if hasattr(procs, "whole") else procs).pids()[:procs.size]:
-        with open(f"/proc/{pid}/stat") as f:
-            fields = f.read().rsplit(")", 1)[1].split()
-        total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime
-    return total
-
-
 def _load_grid(path: Path, shape):
     return np.fromfile(path, np.uint8).reshape(shape).astype(bool)
 
 
 def child(kind: str, grid: Path, shape, work: Path, threads=None) -> dict:
     sys.path.insert(0, str(ROOT))
+    sys.path.insert(0, str(ROOT / "bench"))
     solid = _load_grid(grid, shape)
     if kind == "core":
+        import worker_probe
+
         import core
-        from core.analysis import workers
-        t = time.perf_counter()  # the worker processes (if any): started once per process
-        procs = workers.pool(core.analysis.parallel.resolve_threads(threads)) if solid.size >= workers.MIN_VOXELS \
-            else None
-        startup = time.perf_counter() - t
-        if procs is not None:
-            procs.run(workers.peak_memory, [()] * procs.size)  # their peaks from here on
+        group = worker_probe.MemoryGroup()  # before the workers start: they join it
+        procs, startup = worker_probe.start(threads, solid.size)
         base = _reset_peak()
-        cpu, wcpu = _cpu(), _children_cpu(procs)
+        group.reset()
+        cpu, wcpu = _cpu(), worker_probe.cpu_seconds(procs)
         res = core.analyze(solid, border="empty", threads=threads)
-        cpu, wcpu = _cpu() - cpu, _children_cpu(procs) - wcpu
+        cpu, wcpu = _cpu() - cpu, worker_probe.cpu_seconds(procs) - wcpu
         peak = _status_kb("VmHWM") * 1024
-        wpeak = sum(procs.run(workers.peak_memory, [()] * procs.size)) if procs is not None else 0
-        out = {"seconds": res.stats["seconds"], "cpu_seconds": cpu + wcpu, "peak_bytes": peak - base + wpeak,
+        wpeak = worker_probe.peak_bytes(procs)
+        together = group.peak() if procs is not None else None
+        group.close()
+        out = {"seconds": res.stats["seconds"], "cpu_seconds": cpu + wcpu,
+               "peak_bytes": together if together is not None else peak - base + wpeak,
+               "measured_together": together is not None,
                "parent_peak_bytes": peak - base, "worker_peak_bytes": wpeak,
                "workers": procs.size if procs is not None else 0, "worker_start_seconds": startup,
                "threads": res.stats["threads"],
@@ -432,9 +422,13 @@ def markdown(result) -> str:
         L.append("- worker processes: " + ", ".join(
             f"{r['n']}: {r['core']['workers']} (started in {r['core']['worker_start_seconds']:.2f} s before the "
             f"timing; peak {r['core']['parent_peak_bytes'] / r['voxels']:.1f} B/voxel here + "
-            f"{r['core']['worker_peak_bytes'] / r['voxels']:.1f} in the workers)" for r in with_workers)
-            + "; the peak above is their sum, an upper bound (the two peaks fall in different stages), and the CPU"
-              " seconds include the workers'")
+            f"{r['core']['worker_peak_bytes'] / r['voxels']:.1f} in the workers, each at its own moment)"
+            for r in with_workers)
+            + "; the peak above is "
+            + ("of all the processes at once (a memory cgroup of their own)"
+               if all(r["core"].get("measured_together") for r in with_workers) else
+               "the sum of the two peaks (an upper bound: they fall in different stages)")
+            + "; the CPU seconds include the workers'")
     if s.get("core_D_vs_scipy_cdt"):
         L.append("- core D time / scipy cdt time: " + ", ".join(f"{n}: {v:.2f}×" for n, v in s["core_D_vs_scipy_cdt"].items()))
     return "\n".join(L)

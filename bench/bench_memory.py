@@ -6,8 +6,10 @@ For two_rooms the grid is ``core.scenes.synthetic.two_rooms(n, height=n)`` (n³)
 ../shared/scenes, ``core.voxelize`` of its OBJ (``tests/core/scenes.read_obj``) at that
 resolution. The peak is the peak resident set (VmHWM, reset through /proc/self/clear_refs
 once the grid is made) minus the resident set just before ``core.analyze``, over the voxel
-count: every array the result holds is in it, the grid is not. ``budget`` is
-``core.budget.analysis_bytes(shape, threads)``, what ``core.analyze(max_bytes=...)`` assumes
+count: every array the result holds is in it, the grid is not. With worker processes (two or
+more threads on a grid of ``core.budget.PROCESS_MIN_VOXELS`` or more) their peak private
+memory is added (each worker's own peak: the sum bounds what they held at once). ``budget`` is
+``core.budget.analysis_bytes(shape, threads, processes)``, what ``core.analyze(max_bytes=...)`` assumes
 the run needs (``CORE_BYTES_PER_VOXEL`` a voxel plus the fixed and per-thread parts); the
 table shows the peak over it, which must stay at most 1 on every scene.
 Linux only (/proc). Prints one JSON line per measurement, then a table.
@@ -37,6 +39,7 @@ def make_grid(scene: str, resolution: int):
     """The bool grid of ``scene`` at ``resolution`` (None if the scene is not there)."""
     sys.path.insert(0, str(ROOT))
     sys.path.insert(0, str(ROOT / "tests" / "core"))
+    sys.path.insert(0, str(ROOT / "bench"))
     import core
     if scene == "two_rooms":
         from core.scenes.synthetic import two_rooms
@@ -56,21 +59,32 @@ def measure(scene: str, resolution: int, threads: int) -> dict:
     solid = make_grid(scene, resolution)
     if solid is None:
         return {"scene": scene, "missing": True}
+    import worker_probe
+
     import core
     from core import budget
+    group = worker_probe.MemoryGroup()  # before the workers start: they join it
+    procs, _ = worker_probe.start(threads, solid.size)
     gc.collect()
     with open("/proc/self/clear_refs", "w") as f:
         f.write("5")
     base = _status_bytes("VmRSS")
+    group.reset()
     t = time.perf_counter()
     res = core.analyze(solid, threads=threads)
     seconds = time.perf_counter() - t
-    peak = _status_bytes("VmHWM") - base
+    own = _status_bytes("VmHWM") - base
+    summed = own + worker_probe.peak_bytes(procs)  # the sum of the two peaks: an upper bound
+    together = group.peak()  # all processes at once, where a memory cgroup could be made
+    group.close()
+    peak = summed if together is None or not procs else together
+    need = budget.analysis_bytes(solid.shape, threads, processes=res.stats["processes"])
     return {"scene": scene, "resolution": resolution, "threads": threads, "shape": list(solid.shape),
             "voxels": int(solid.size), "peak_bytes": peak, "bytes_per_voxel": peak / solid.size,
+            "own_bytes_per_voxel": own / solid.size, "processes": res.stats["processes"],
+            "summed_bytes_per_voxel": summed / solid.size, "measured_together": together is not None,
             "budget_bytes_per_voxel": budget.CORE_BYTES_PER_VOXEL, "seconds": seconds,
-            "budget_bytes": budget.analysis_bytes(solid.shape, threads),
-            "peak_over_budget": peak / budget.analysis_bytes(solid.shape, threads),
+            "budget_bytes": need, "peak_over_budget": peak / need,
             "regions": res.stats["regions"], "portals": res.stats["portals"],
             "detached_parts": res.stats["detached_parts"], "reassigned_voxels": res.stats["reassigned_voxels"]}
 
