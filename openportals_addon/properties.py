@@ -16,7 +16,8 @@ class OpenPortalsPreferences(bpy.types.AddonPreferences):
     bl_idname = PACKAGE
 
     threads: IntProperty(name="Threads", default=0, min=0, max=256,
-                         description="Threads for the analysis (0: every core); the result is the same for any count")
+                         description="Cores for the analysis (0: every core); large grids then sweep in worker "
+                                     "processes. The result is the same for any count")
 
     def draw(self, context):
         self.layout.prop(self, "threads")

@@ -145,3 +145,14 @@ def test_one_core_or_one_thread_starts_no_process(procs, monkeypatch):
     monkeypatch.setattr(workers, "MAX_WORKERS", 1)
     assert workers.pool(4) is None
     assert workers._POOL["pool"] is None
+
+
+def test_warm_starts_the_workers_without_waiting_and_extract_uses_them(procs):
+    workers.warm(2)
+    started = workers._POOL["pool"]
+    assert started is not None and started.size == 1
+    assert workers.pool(2) is started and started.alive()
+    scene = core.scenes.sample_scene("ajar_door")
+    ex = core.extract(scene.vertices, scene.triangles, core.Settings(resolution=40, threads=2))
+    assert ex.stats["processes"] == 1 and ex.stats["threads"] == 2
+    assert workers._POOL["pool"] is started  # the same processes, not new ones
