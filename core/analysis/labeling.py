@@ -7,8 +7,6 @@ from dataclasses import dataclass
 import cc3d
 import numpy as np
 
-from .chunked import scatter_on_roots
-
 
 def components6(values: np.ndarray) -> np.ndarray:
     """6-connected components of voxels with equal non-zero ``values``, numbered 1..n in C order.
@@ -63,6 +61,44 @@ def region_roots(opening: np.ndarray, roots: np.ndarray) -> np.ndarray:
     return components6(np.where(roots, opening, 0))
 
 
+def forest_region_roots(opening: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """``region_roots(opening, forest_roots(opening, distance))`` without the two boolean grids.
+
+    On S both maps are 0, so keeping Ω where ``Ω = D`` leaves S at 0 as the mask would.
+    """
+    om, dm = opening.reshape(-1), distance.reshape(-1)
+    vals = np.empty(om.size, opening.dtype)
+    keep = np.empty(min(om.size, _TAKE), bool)
+    for lo in range(0, om.size, _TAKE):
+        k = keep[:min(_TAKE, om.size - lo)]
+        np.equal(om[lo:lo + _TAKE], dm[lo:lo + _TAKE], out=k)
+        np.multiply(om[lo:lo + _TAKE], k, out=vals[lo:lo + _TAKE])
+    return components6(vals.reshape(opening.shape))
+
+
+def root_voxels(roots_labels: np.ndarray) -> np.ndarray:
+    """One voxel of each region root: ``(m + 1,)`` int64 flat C-order indices, ``m`` the
+    largest label, -1 for a label that no voxel holds (always for 0).
+
+    Every voxel of a region root has the same opening (Definition 8) and, in Lf, the same
+    label, so one stands for all of them where a stage reads a root's opening or label.
+    """
+    flat = roots_labels.reshape(-1)
+    at, labs = [], []
+    for lo in range(0, flat.size, _CHUNK):
+        part = flat[lo:lo + _CHUNK]
+        if not np.count_nonzero(part):  # most chunks hold no root: a scan of bytes, not a gather
+            continue
+        sel = np.flatnonzero(part != 0)
+        labs.append(part[sel])
+        at.append(sel + lo)
+    top = max((int(x.max()) for x in labs), default=0)
+    out = np.full(top + 1, -1, np.int64)
+    for a, b in zip(labs, at):
+        out[a] = b
+    return out
+
+
 @dataclass(frozen=True)
 class ForestLabeling:
     """The opening-forest labeling and what the connectivity rule changed.
@@ -71,7 +107,7 @@ class ForestLabeling:
     ----------
     labels : int32 array, 0 on S, 1..m on E; every region 6-connected.
     definition_labels : int32 array, Lf exactly as Definition 9 gives it (regions may be
-        disconnected).
+        disconnected); None when made with ``keep_definition=False``.
     reassigned_voxels : int, voxels whose label the connectivity rule changed.
     detached_parts : int, 6-connected parts of Definition 9 regions that do not hold
         their region root.
@@ -84,10 +120,19 @@ class ForestLabeling:
 
 
 def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndarray,
-                    opening: np.ndarray) -> ForestLabeling:
+                    opening: np.ndarray, *, keep_definition: bool = True, roots_at=None) -> ForestLabeling:
     """Lf, the opening-forest labeling (Definition 9), made 6-connected.
 
     Every voxel takes the label of the region root that its forest tree hangs from.
+
+    Parameters
+    ----------
+    forest, roots_labels, solid, opening : Ωf (flat parent indices), the region roots
+        (:func:`region_roots`), S and Ω∞, all of one shape.
+    keep_definition : bool
+        False repairs Definition 9's labels in place and returns ``definition_labels=None``:
+        one grid of int32 fewer (what :func:`core.analyze` does).
+    roots_at : None or the :func:`root_voxels` of ``roots_labels``, if already known.
 
     Notes
     -----
@@ -104,8 +149,12 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     """
     flat_roots = roots_labels.reshape(-1)
     parent = forest.reshape(-1)
-    # One step settles roots, scene voxels (their own parents) and children of roots.
-    definition = flat_roots[parent]
+    # One step settles roots, scene voxels (their own parents) and children of roots; by
+    # chunks, so that the int32 parents are not cast to one int64 grid of indices.
+    # (mode="clip": a forest's parents are indices of the grid, and "raise" buffers ``out``)
+    definition = np.empty(parent.size, flat_roots.dtype)
+    for lo in range(0, parent.size, _TAKE):
+        np.take(flat_roots, parent[lo:lo + _TAKE], out=definition[lo:lo + _TAKE], mode="clip")
     # The rest follow their chains, in chunks of voxels so that the bookkeeping stays
     # small whatever share of the space is deep (over a third on real scenes).
     top = int(opening.max()) + 1  # a chain is at most that long
@@ -113,27 +162,31 @@ def forest_labeling(forest: np.ndarray, roots_labels: np.ndarray, solid: np.ndar
     # (One thread: temporaries freed in a worker thread's heap stay resident, and this
     # part takes a few percent of the analysis.)
     for lo in range(0, definition.size, _CHUNK):
-        _follow_chains(definition, parent, flat_roots, solid_flat, slice(lo, lo + _CHUNK), top)
+        _follow_chains(definition, parent, solid_flat, slice(lo, lo + _CHUNK), top)
     definition = definition.reshape(forest.shape)
-    labels, moved, parts = _connect(definition, roots_labels, opening)
-    return ForestLabeling(labels=labels, definition_labels=definition,
+    if roots_at is None:
+        roots_at = root_voxels(roots_labels)
+    labels, moved, parts = _connect(definition, roots_at, opening, keep_definition)
+    return ForestLabeling(labels=labels, definition_labels=definition if keep_definition else None,
                           reassigned_voxels=moved, detached_parts=parts)
 
 
 _CHUNK = 1 << 18  # voxels whose chains are followed at once: temporaries of a few MB
+_TAKE = 1 << 16  # voxels of one lookup: its int64 cast of the indices stays in the cache
 
 
-def _follow_chains(definition, parent, flat_roots, solid_flat, s: slice, top: int) -> None:
+def _follow_chains(definition, parent, solid_flat, s: slice, top: int) -> None:
     """Definition 9 on the voxels ``s`` not settled in one step: follow each parent chain
-    to a root and write its label into ``definition``."""
+    to a settled voxel (a root, a child of a root, or a voxel whose chain was followed
+    before) and write its label into ``definition``."""
     deep = np.flatnonzero(definition[s] == 0)
     deep = deep[~solid_flat[s][deep]]
     if not deep.size:
         return
     deep = (deep + s.start).astype(parent.dtype)
-    cur = parent[parent[deep]]
+    cur = parent[deep]
     for _ in range(top):
-        lab = flat_roots[cur]
+        lab = definition[cur]
         settled = lab != 0
         definition[deep[settled]] = lab[settled]
         if settled.all():
@@ -143,25 +196,31 @@ def _follow_chains(definition, parent, flat_roots, solid_flat, s: slice, top: in
     raise ValueError("forest is not an opening forest: some parent chains do not reach a root")
 
 
-def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
-    """Merge detached parts of regions into neighbours; see :func:`forest_labeling`."""
-    comp = components6(labels)
-    ncomp = int(comp.max())
-    nlab = int(labels.max())
+def _connect(labels: np.ndarray, roots_at: np.ndarray, opening: np.ndarray, copy: bool):
+    """Merge detached parts of regions into neighbours; see :func:`forest_labeling`.
+
+    ``roots_at`` (:func:`root_voxels`): each region root lies, whole, in the 6-connected
+    part of its region that holds it, and all its voxels share one opening.
+    """
+    comp, ncomp = cc3d.connected_components(np.ascontiguousarray(labels), connectivity=6,
+                                            out_dtype=np.uint32, return_N=True)
+    comp = comp.view(np.int32)
+    nlab = len(roots_at) - 1  # the largest root label is the largest label of Lf
     if ncomp == nlab:
         return labels, 0, 0
+    held = np.flatnonzero(roots_at >= 0)
     # The label of each anchored component (the one holding a region root), from its root.
     comp_label = np.zeros(ncomp + 1, np.int64)
-    scatter_on_roots(comp_label, roots_labels, comp, roots_labels)
+    cf = comp.reshape(-1)
+    comp_label[cf[roots_at[held]]] = held
     detached = comp_label == 0
     detached[0] = False
-    cf = comp.reshape(-1)
-    moved_at = np.flatnonzero(detached[comp])  # the voxels of detached parts (few)
+    moved_at = _voxels_of(detached, cf)  # the voxels of detached parts (few)
     parts = int(detached.sum())
     moved = int(moved_at.size)
     # Root opening of each label, for tie-breaking.
     root_open = np.zeros(nlab + 1, np.int64)
-    scatter_on_roots(root_open, roots_labels, roots_labels, opening)
+    root_open[held] = opening.reshape(-1)[roots_at[held]]
     src, dst = _faces_of(cf, comp.shape, moved_at)  # (detached part, neighbour component) per face
     target = np.arange(ncomp + 1)
     settled = ~detached
@@ -187,9 +246,20 @@ def _connect(labels: np.ndarray, roots_labels: np.ndarray, opening: np.ndarray):
     final = comp_label[_resolve(target, np.arange(ncomp + 1))]
     moved_to = final[cf[moved_at]]
     del comp, cf  # before the copy: the peak of the whole analysis can be here
-    out = labels.copy()
+    out = labels.copy() if copy else labels
     out.reshape(-1)[moved_at] = moved_to
     return out, moved, parts
+
+
+def _voxels_of(mask: np.ndarray, comp_flat: np.ndarray) -> np.ndarray:
+    """Flat indices, ascending, of the voxels whose component ``c`` has ``mask[c]``; by chunks
+    (no int64 copy of the grid)."""
+    out = []
+    for lo in range(0, comp_flat.size, _TAKE):
+        hit = np.flatnonzero(np.take(mask, comp_flat[lo:lo + _TAKE], mode="clip"))
+        if hit.size:
+            out.append(hit + lo)
+    return np.concatenate(out) if out else np.empty(0, np.int64)
 
 
 def _faces_of(cf: np.ndarray, shape, at: np.ndarray):

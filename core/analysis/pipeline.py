@@ -11,7 +11,7 @@ from ..budget import check_analysis, release_free_memory, small_pages
 from ..voxels.grid import VoxelGrid, as_solid, border_values
 from .distance import chessboard_distance
 from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
-from .labeling import forest_labeling, forest_roots, opening_labeling, region_roots
+from .labeling import forest_labeling, forest_region_roots, opening_labeling, root_voxels
 from .opening import opening_forest
 from .parallel import resolve_threads
 from .portals import extract_portals, merged_portals, merged_regions, region_graph
@@ -117,18 +117,21 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    rr = region_roots(of.opening, forest_roots(of.opening, dist))
+    rr = forest_region_roots(of.opening, dist)
     release_free_memory()
-    fl = forest_labeling(of.forest, rr, solid, of.opening)
+    roots_at = root_voxels(rr)
+    fl = forest_labeling(of.forest, rr, solid, of.opening, keep_definition=False, roots_at=roots_at)
     moved, parts = fl.reassigned_voxels, fl.detached_parts
     leaves, roots = _leaves(labeling, fl, of, rr, solid)
-    del fl  # its definition_labels would stay alive through the portals (4 bytes a voxel)
+    del fl
     release_free_memory()
     times["labels"] = time.perf_counter() - t
 
     t = time.perf_counter()
     portals = extract_portals(leaves, of.opening, grid.origin, grid.voxel_size)
-    regions = region_graph(leaves, portals, roots, of.opening, grid.voxel_size)
+    # Lf's regions each hold one region root and take its label: its opening is the root's
+    known = np.where(roots_at >= 0, of.opening.reshape(-1)[roots_at], 0) if labeling == "forest" else None
+    regions = region_graph(leaves, portals, roots, of.opening, grid.voxel_size, root_opening=known)
     release_free_memory()  # the portals' scratch, before the merged labels are made
     times["portals"] = time.perf_counter() - t
 

@@ -90,7 +90,7 @@ def extract_portals(labels: np.ndarray, opening: np.ndarray | None = None, origi
     """
     lab = np.asarray(labels)
     top = int(lab.max()) + 1 if lab.size else 1
-    found = [f for f in (_boundary_faces(lab, axis, top) for axis in range(3)) if f is not None]
+    found = _boundary_faces(lab, top)
     if not found:
         return ()
     columns = [np.concatenate(x) for x in zip(*found)]
@@ -149,42 +149,56 @@ def _key_sign(a, b, top):
     return np.minimum(a, b) * top + np.maximum(a, b), np.where(a < b, 1, -1).astype(np.int8)
 
 
-def _boundary_faces(lab: np.ndarray, axis: int, top: int):
-    """The 2-faces between 6-adjacent voxels of two different regions along ``axis``, in C
-    order of their lower voxel: (k, 4) int32 rows (i, j, k, axis) with their pair keys and
-    signs (:func:`_key_sign`), or None. The grid is scanned by slabs of planes of axis 0."""
-    shape = list(lab.shape)
-    shape[axis] -= 1
-    if shape[axis] < 1:
-        return None
-    step = max(1, _SLAB // max(1, shape[1] * shape[2]))
-    rows, keys, signs = [], [], []
+def _boundary_faces(lab: np.ndarray, top: int) -> list:
+    """The 2-faces between 6-adjacent voxels of two different regions, per axis in C order
+    of their lower voxel: for each axis with faces, (k, 4) int32 rows (i, j, k, axis) with
+    their pair keys and signs (:func:`_key_sign`).
+
+    The grid is scanned by slabs of planes of axis 0, each compared with itself shifted by
+    one voxel along each axis as one flat run (the pairs that wrap around a row or a plane
+    are dropped); scene surfaces are dropped from the few faces where labels differ.
+    """
+    shape = lab.shape
+    flat = np.ascontiguousarray(lab).reshape(-1)
+    plane = shape[1] * shape[2]
+    strides = (plane, shape[2], 1)
+    step = max(1, _SLAB // max(1, plane))
+    found = [([], [], []) for _ in range(3)]
     for i0 in range(0, shape[0], step):
-        i1 = min(shape[0], i0 + step)
-        if axis == 0:
-            lo, hi = lab[i0:i1], lab[i0 + 1:i1 + 1]
-        else:
-            cut = tuple(slice(None, -1) if a == axis else slice(None) for a in (1, 2))
-            up = tuple(slice(1, None) if a == axis else slice(None) for a in (1, 2))
-            lo, hi = lab[(slice(i0, i1),) + cut], lab[(slice(i0, i1),) + up]
-        # region boundaries, not scene surfaces: filtered before any index array is made
-        m = lo != hi
-        m &= lo > 0
-        m &= hi > 0
-        # (flat indices, then coordinates: 2-3x faster than np.nonzero of the 3-D mask and
-        # than two boolean-mask reads of the slab; the same faces in the same order)
-        at = np.flatnonzero(m)
-        if not at.size:
-            continue
-        ijk = np.unravel_index(at, m.shape)
-        del at
-        key, sign = _key_sign(lo[ijk].astype(np.int64), hi[ijk].astype(np.int64), top)
-        keys.append(key)
-        signs.append(sign)
-        rows.append(np.column_stack([ijk[0] + i0, ijk[1], ijk[2], np.full(ijk[0].size, axis)]).astype(np.int32))
-    if not rows:
-        return None
-    return np.concatenate(rows), np.concatenate(keys), np.concatenate(signs)
+        start, stop = i0 * plane, min(shape[0], i0 + step) * plane
+        block = flat[start:stop + plane]  # the slab and the next plane
+        for axis in range(3):
+            if shape[axis] > 1:
+                _slab_faces(block, stop - start, start, shape, axis, strides[axis], top, found[axis])
+    return [tuple(np.concatenate(c) for c in cols) for cols in found if cols[0]]
+
+
+def _slab_faces(block, n, start, shape, axis, stride, top, out) -> None:
+    """:func:`_boundary_faces` in one slab (``n`` voxels from flat index ``start``) along one
+    axis; appends rows, keys and signs to the lists ``out``."""
+    count = min(n, block.size - stride)  # lower voxels whose +axis neighbour is in the block
+    differ = np.empty(n, bool)
+    np.not_equal(block[:count], block[stride:stride + count], out=differ[:count])
+    differ[count:] = False
+    if axis == 2:  # the last voxel of a row against the first of the next
+        differ.reshape(-1, shape[2])[:, -1] = False
+    elif axis == 1:  # the last row of a plane against the first of the next
+        differ.reshape(-1, shape[1], shape[2])[:, -1] = False
+    at = np.flatnonzero(differ)
+    del differ
+    lo, hi = block[at], block[at + stride]
+    keep = (lo != 0) & (hi != 0)  # region boundaries, not scene surfaces
+    at, lo, hi = at[keep], lo[keep], hi[keep]
+    if not at.size:
+        return
+    key, sign = _key_sign(lo.astype(np.int64), hi.astype(np.int64), top)
+    at += start
+    rows = np.empty((at.size, 4), np.int32)
+    rows[:, 0], rest = np.divmod(at, shape[1] * shape[2])
+    rows[:, 1], rows[:, 2] = np.divmod(rest, shape[2])
+    rows[:, 3] = axis
+    for lst, arr in zip(out, (rows, key, sign)):
+        lst.append(arr)
 
 
 _RADIUS_CHUNK = 1 << 18  # faces whose voxels' openings are read at once
@@ -245,13 +259,21 @@ def _frames(faces, sign, starts, origin, voxel_size):
 
 
 def region_graph(labels: np.ndarray, portals, roots_labels: np.ndarray, opening: np.ndarray,
-                 voxel_size: float = 1.0) -> tuple:
-    """The region adjacency graph: one :class:`Region` per label, in label order."""
+                 voxel_size: float = 1.0, *, root_opening=None) -> tuple:
+    """The region adjacency graph: one :class:`Region` per label, in label order.
+
+    ``root_opening``, if known, is the (m + 1,) int64 root opening of each label 1..m, m the
+    largest label (index 0 unused): the regions' roots are then not looked up in the grid.
+    """
     lab = labels.reshape(-1)
-    m = int(lab.max()) if lab.size else 0
-    counts = bincount(lab, m + 1)
-    root_open = np.zeros(m + 1, np.int64)
-    max_on_roots(root_open, roots_labels, lab, opening)  # merged regions: the largest root opening
+    if root_opening is not None:
+        root_open = np.asarray(root_opening, np.int64)
+        counts = bincount(lab, len(root_open))
+    else:
+        m = int(lab.max()) if lab.size else 0
+        counts = bincount(lab, m + 1)
+        root_open = np.zeros(m + 1, np.int64)
+        max_on_roots(root_open, roots_labels, lab, opening)  # merged regions: the largest root opening
     return _graph(counts, root_open, portals, voxel_size)
 
 
