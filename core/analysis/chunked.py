@@ -39,3 +39,14 @@ def bincount(labels: np.ndarray, length: int) -> np.ndarray:
     for lo in range(0, lab.size, step):
         counts += np.bincount(lab[lo:lo + step], minlength=length)
     return counts
+
+
+def lookup(table: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """``table[keys]`` for a grid of integer ``keys`` that all index ``table``, without the
+    int64 copy of ``keys`` that fancy indexing makes (and twice as fast)."""
+    k = keys.reshape(-1)
+    out = np.empty(k.size, table.dtype)
+    step = CHUNK >> 4
+    for lo in range(0, k.size, step):  # mode="clip": "raise" would buffer ``out``
+        np.take(table, k[lo:lo + step], out=out[lo:lo + step], mode="clip")
+    return out.reshape(keys.shape)

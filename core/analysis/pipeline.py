@@ -9,6 +9,7 @@ import numpy as np
 
 from ..budget import check_analysis, release_free_memory, small_pages
 from ..voxels.grid import VoxelGrid, as_solid, border_values
+from .chunked import lookup
 from .distance import chessboard_distance
 from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
 from .labeling import forest_labeling, forest_region_roots, opening_labeling, root_voxels
@@ -173,7 +174,7 @@ def merge_regions(result: AnalysisResult, merge: float = DEFAULT_MERGE) -> Analy
         labels, portals, regions = leaves, leaf_portals, leaf_regions
     else:  # the merged labels by a lookup table; their portals and graph from the leaves' (no grid scan)
         mapping = cut_hierarchy(result.hierarchy, merge)
-        labels = mapping[leaves]
+        labels = lookup(mapping, leaves)
         portals = merged_portals(leaf_portals, mapping, leaves, opening, result.origin, size)
         regions = merged_regions(leaf_regions, mapping, portals, size)
     stats = dict(result.stats, regions=len(regions), portals=len(portals))
