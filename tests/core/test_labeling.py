@@ -135,3 +135,43 @@ def test_a_forest_whose_chains_never_reach_a_root_is_refused():
     bad.reshape(-1)[nonroot] = np.roll(nonroot, 1)  # a cycle among the non-roots
     with pytest.raises(ValueError, match="not an opening forest"):
         core.forest_labeling(bad, rr, s, om)
+
+
+def test_root_voxels_name_one_voxel_of_each_label():
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        rr = rng.integers(0, 6, tuple(rng.integers(1, 7, 3))).astype(np.int32) * (rng.random() < 0.9)
+        got = core.analysis.labeling.root_voxels(rr)
+        flat = rr.reshape(-1)
+        assert got.dtype == np.int64 and len(got) == flat.max() + 1 and got[0] == -1
+        for label in range(1, len(got)):
+            held = label in flat
+            assert (got[label] >= 0) == held and (not held or flat[got[label]] == label)
+
+
+def test_chunked_labels_repaired_in_place_are_the_same(monkeypatch):
+    """The chunks of Lf's chain following and lookups, the in-place repair and the region
+    roots made without masks change no label: chunks of a few voxels against one chunk,
+    on random grids and on the grid whose product forest detaches a part."""
+    from core.analysis import labeling
+
+    cases = list(grids.cases(400, seed=201, max_side=12))
+    detached = 0
+    for kind, s in cases[115:130]:
+        if not s.any():
+            continue
+        d = core.chessboard_distance(s)
+        of = core.opening_forest(d)
+        rr = core.region_roots(of.opening, core.forest_roots(of.opening, d))
+        whole = core.forest_labeling(of.forest, rr, s, of.opening)
+        monkeypatch.setattr(labeling, "_CHUNK", 7)
+        monkeypatch.setattr(labeling, "_TAKE", 5)
+        np.testing.assert_array_equal(labeling.forest_region_roots(of.opening, d), rr)
+        np.testing.assert_array_equal(whole.definition_labels, oracles.forest_labels(of.forest, rr, s))
+        small = core.forest_labeling(of.forest, rr, s, of.opening, keep_definition=False)
+        assert small.definition_labels is None
+        np.testing.assert_array_equal(small.labels, whole.labels)
+        assert (small.reassigned_voxels, small.detached_parts) == (whole.reassigned_voxels, whole.detached_parts)
+        detached += small.detached_parts
+        monkeypatch.undo()
+    assert detached >= 1  # the grid 121 (see above) is among them

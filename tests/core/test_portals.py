@@ -23,8 +23,11 @@ def test_portals_match_definition_on_random_grids(border):
             assert p.area == len(want[pair]) == p.face_count
         # The region graph agrees with the portals and the labels.
         assert len(res.regions) == res.labels.max()
+        # analyze's graph, from the known root openings, is the one found from the grid
+        assert res.regions == core.region_graph(res.labels, res.portals, res.region_roots, res.opening)
         for r in res.regions:
             assert r.voxel_count == int((res.labels == r.label).sum())
+            assert r.root_opening == res.opening[res.region_roots == r.label].max()
             for nb, area in r.neighbours.items():
                 assert got[(min(r.label, nb), max(r.label, nb))].area == area
 
@@ -111,3 +114,15 @@ def test_portals_scanned_by_thin_slabs_are_the_same(monkeypatch):
         monkeypatch.setattr(portals, "_SLAB", 1)  # one plane of axis 0 at a time
         _same_portals(core.extract_portals(lab, om), whole)
         monkeypatch.setattr(portals, "_SLAB", 1 << 20)
+
+
+def test_lookup_is_fancy_indexing():
+    from core.analysis import chunked
+
+    rng = np.random.default_rng(9)
+    for shape in ((1, 1, 1), (3, 4, 5), (70, 80, 90)):
+        keys = rng.integers(0, 40, shape).astype(np.int32)
+        table = rng.integers(0, 9, 40).astype(np.int32)
+        got = chunked.lookup(table, keys)
+        assert got.dtype == table.dtype and np.array_equal(got, table[keys])
+        assert np.array_equal(chunked.bincount(keys, 40), np.bincount(keys.ravel(), minlength=40))
