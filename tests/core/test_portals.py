@@ -126,3 +126,5 @@ def test_lookup_is_fancy_indexing():
         got = chunked.lookup(table, keys)
         assert got.dtype == table.dtype and np.array_equal(got, table[keys])
         assert np.array_equal(chunked.bincount(keys, 40), np.bincount(keys.ravel(), minlength=40))
+        runs = np.repeat(keys.ravel()[: keys.size // 9], 9).reshape(-1)  # runs of 9: counted by runs
+        assert np.array_equal(chunked.bincount(runs, 40), np.bincount(runs, minlength=40))
