@@ -181,12 +181,14 @@ def _follow_chains(definition, parent, solid_flat, s: slice, top: int) -> None:
     """Definition 9 on the voxels ``s`` not settled in one step: follow each parent chain
     to a settled voxel (a root, a child of a root, or a voxel whose chain was followed
     before) and write its label into ``definition`` (labels > 0)."""
-    mine = definition[s]
-    # A second step for the whole chunk at once: the parents' labels, settled in one step or
-    # in an earlier chunk, or 0. Where both are set they are the same tree's label.
-    np.maximum(mine, np.take(definition, parent[s], mode="clip"), out=mine)
+    mine, scene = definition[s], solid_flat[s]
+    if np.count_nonzero(mine == 0) - np.count_nonzero(scene) > mine.size >> 3:  # S is 0 too
+        # Many deep voxels (a third of E on real scenes): a second step for the whole chunk
+        # at once, faster than by their indices. It reads the parents' labels, settled in one
+        # step or in an earlier chunk, or 0; where both are set they are one tree's label.
+        np.maximum(mine, np.take(definition, parent[s], mode="clip"), out=mine)
     deep = np.flatnonzero(mine == 0)
-    deep = deep[~solid_flat[s][deep]]
+    deep = deep[~scene[deep]]
     if not deep.size:
         return
     deep = (deep + s.start).astype(parent.dtype)
