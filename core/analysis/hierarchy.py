@@ -90,7 +90,10 @@ class RegionHierarchy:
 def _face_voxels(shape, faces):
     """Flat C-order indices of the two voxels on each side of each face row (i, j, k, axis)."""
     strides = np.array([shape[1] * shape[2], shape[2], 1], np.int64)
-    lo = faces[:, :3].astype(np.int64) @ strides
+    lo = faces[:, 0].astype(np.int64)  # column by column: an integer matmul is 2x slower
+    lo *= strides[0]
+    lo += faces[:, 1].astype(np.int64) * strides[1]
+    lo += faces[:, 2]
     return lo, lo + strides[faces[:, 3]]
 
 

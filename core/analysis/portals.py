@@ -247,12 +247,12 @@ def _frames(faces, sign, starts, origin, voxel_size):
     centres and takes no (k, 3) float arrays.
     """
     counts = np.diff(np.r_[starts, len(faces)])[:, None]
-    total = np.add.reduceat(faces[:, :3], starts, axis=0, dtype=np.int64) + 0.5 * counts
+    total = np.stack([np.add.reduceat(faces[:, j], starts, dtype=np.int64) for j in range(3)], 1) + 0.5 * counts
     n = np.zeros((len(starts), 3))
-    for j in range(3):
-        on = faces[:, 3] == j
+    for j in range(3):  # (int8 views: a reduceat of bool to int64 casts element by element, 3x slower)
+        on = (faces[:, 3] == j).view(np.int8)
         total[:, j] += 0.5 * np.add.reduceat(on, starts, dtype=np.int64)
-        n[:, j] = np.add.reduceat(np.where(on, sign, 0).astype(np.int8), starts, dtype=np.int64)
+        n[:, j] = np.add.reduceat(sign * on, starts, dtype=np.int64)
     centroids = np.asarray(origin, float) + voxel_size * total / counts
     length = np.linalg.norm(n, axis=1, keepdims=True)
     return centroids, np.divide(n, length, out=np.zeros_like(n), where=length > 0)
