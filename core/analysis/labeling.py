@@ -89,11 +89,13 @@ def root_voxels(roots_labels: np.ndarray) -> np.ndarray:
     at, labs = [], []
     for lo in range(0, flat.size, _CHUNK):
         part = flat[lo:lo + _CHUNK]
-        if not np.count_nonzero(part):  # most chunks hold no root: a scan of bytes, not a gather
+        if not np.count_nonzero(part):  # a chunk without roots costs one fast scan
             continue
         sel = np.flatnonzero(part != 0)
-        labs.append(part[sel])
-        at.append(sel + lo)
+        lab = part[sel]
+        first = np.flatnonzero(np.diff(lab, prepend=0))  # one voxel of each run along a row
+        labs.append(lab[first])
+        at.append(sel[first] + lo)
     top = max((int(x.max()) for x in labs), default=0)
     out = np.full(top + 1, -1, np.int64)
     for a, b in zip(labs, at):

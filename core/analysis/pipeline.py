@@ -174,6 +174,7 @@ def merge_regions(result: AnalysisResult, merge: float = DEFAULT_MERGE) -> Analy
         labels, portals, regions = leaves, leaf_portals, leaf_regions
     else:  # the merged labels by a lookup table; their portals and graph from the leaves' (no grid scan)
         mapping = cut_hierarchy(result.hierarchy, merge)
+        release_free_memory()  # the last grid is made here: the peak at 512³
         labels = lookup(mapping, leaves)
         portals = merged_portals(leaf_portals, mapping, leaves, opening, result.origin, size)
         regions = merged_regions(leaf_regions, mapping, portals, size)
