@@ -61,21 +61,43 @@ def region_roots(opening: np.ndarray, roots: np.ndarray) -> np.ndarray:
     return components6(np.where(roots, opening, 0))
 
 
-def forest_region_roots(opening: np.ndarray, distance: np.ndarray) -> np.ndarray:
-    """``region_roots(opening, forest_roots(opening, distance))`` without the two boolean grids.
+def forest_region_roots(opening: np.ndarray, distance: np.ndarray):
+    """``region_roots(opening, forest_roots(opening, distance))`` and its :func:`root_voxels`,
+    without the two boolean grids and without a second scan of the roots.
 
     On S both maps are 0, so keeping Ω where ``Ω = D`` leaves S at 0 as the mask would.
+
+    Returns
+    -------
+    (rr, roots_at) : the region roots (int32 grid) and one voxel of each (the first of its
+    runs along rows; :func:`root_voxels` may name another voxel of the same root).
     """
     om, dm = opening.reshape(-1), distance.reshape(-1)
     # (one byte a value where the openings fit: half the grid, and cc3d is 20 % faster)
     small = om.dtype.itemsize > 1 and om.size and int(om.max()) <= np.iinfo(np.uint8).max
     vals = np.empty(om.size, np.uint8 if small else om.dtype)
     keep = np.empty(min(om.size, _TAKE), bool)
+    at = []
     for lo in range(0, om.size, _TAKE):
-        k = keep[:min(_TAKE, om.size - lo)]
+        k, v = keep[:min(_TAKE, om.size - lo)], vals[lo:lo + _TAKE]
         np.equal(om[lo:lo + _TAKE], dm[lo:lo + _TAKE], out=k)
-        np.multiply(om[lo:lo + _TAKE], k, out=vals[lo:lo + _TAKE], casting="unsafe")
-    return components6(vals.reshape(opening.shape))
+        np.multiply(om[lo:lo + _TAKE], k, out=v, casting="unsafe")
+        np.not_equal(v, 0, out=k)
+        if k.any():
+            at.append(np.flatnonzero(k) + lo)
+    rr = components6(vals.reshape(opening.shape))
+    del vals
+    at = np.concatenate(at) if at else np.empty(0, np.int64)
+    return rr, _first_of_runs(rr.reshape(-1)[at], at)
+
+
+def _first_of_runs(labs: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """:func:`root_voxels` from the labels ``labs`` of the root voxels ``at`` (C order)."""
+    first = np.flatnonzero(np.diff(labs, prepend=0))  # one voxel of each run along a row
+    labs, at = labs[first], at[first]
+    out = np.full(int(labs.max()) + 1 if labs.size else 1, -1, np.int64)
+    out[labs] = at
+    return out
 
 
 def root_voxels(roots_labels: np.ndarray) -> np.ndarray:
@@ -86,21 +108,13 @@ def root_voxels(roots_labels: np.ndarray) -> np.ndarray:
     label, so one stands for all of them where a stage reads a root's opening or label.
     """
     flat = roots_labels.reshape(-1)
-    at, labs = [], []
+    at = []
     for lo in range(0, flat.size, _CHUNK):
         part = flat[lo:lo + _CHUNK]
-        if not np.count_nonzero(part):  # a chunk without roots costs one fast scan
-            continue
-        sel = np.flatnonzero(part != 0)
-        lab = part[sel]
-        first = np.flatnonzero(np.diff(lab, prepend=0))  # one voxel of each run along a row
-        labs.append(lab[first])
-        at.append(sel[first] + lo)
-    top = max((int(x.max()) for x in labs), default=0)
-    out = np.full(top + 1, -1, np.int64)
-    for a, b in zip(labs, at):
-        out[a] = b
-    return out
+        if np.count_nonzero(part):  # a chunk without roots costs one fast scan
+            at.append(np.flatnonzero(part != 0) + lo)
+    at = np.concatenate(at) if at else np.empty(0, np.int64)
+    return _first_of_runs(flat[at], at)
 
 
 @dataclass(frozen=True)
@@ -184,13 +198,14 @@ def _follow_chains(definition, parent, solid_flat, s: slice, top: int) -> None:
     to a settled voxel (a root, a child of a root, or a voxel whose chain was followed
     before) and write its label into ``definition`` (labels > 0)."""
     mine, scene = definition[s], solid_flat[s]
-    if np.count_nonzero(mine == 0) - np.count_nonzero(scene) > mine.size >> 3:  # S is 0 too
+    deep = np.greater(mine == 0, scene)  # unsettled and empty
+    if np.count_nonzero(deep) > mine.size >> 3:
         # Many deep voxels (a third of E on real scenes): a second step for the whole chunk
         # at once, faster than by their indices. It reads the parents' labels, settled in one
         # step or in an earlier chunk, or 0; where both are set they are one tree's label.
         np.maximum(mine, np.take(definition, parent[s], mode="clip"), out=mine)
-    deep = np.flatnonzero(mine == 0)
-    deep = deep[~scene[deep]]
+        deep = np.greater(mine == 0, scene)
+    deep = np.flatnonzero(deep)
     if not deep.size:
         return
     deep = (deep + s.start).astype(parent.dtype)

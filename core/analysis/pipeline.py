@@ -12,7 +12,7 @@ from ..voxels.grid import VoxelGrid, as_solid, border_values
 from .chunked import lookup
 from .distance import chessboard_distance
 from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
-from .labeling import forest_labeling, forest_region_roots, opening_labeling, root_voxels
+from .labeling import forest_labeling, forest_region_roots, opening_labeling
 from .opening import opening_forest
 from .parallel import resolve_threads
 from .portals import extract_portals, merged_portals, merged_regions, region_graph
@@ -118,9 +118,8 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    rr = forest_region_roots(of.opening, dist)
+    rr, roots_at = forest_region_roots(of.opening, dist)
     release_free_memory()
-    roots_at = root_voxels(rr)
     fl = forest_labeling(of.forest, rr, solid, of.opening, keep_definition=False, roots_at=roots_at)
     moved, parts = fl.reassigned_voxels, fl.detached_parts
     leaves, roots = _leaves(labeling, fl, of, rr, solid)

@@ -166,7 +166,10 @@ def test_chunked_labels_repaired_in_place_are_the_same(monkeypatch):
         whole = core.forest_labeling(of.forest, rr, s, of.opening)
         monkeypatch.setattr(labeling, "_CHUNK", 7)
         monkeypatch.setattr(labeling, "_TAKE", 5)
-        np.testing.assert_array_equal(labeling.forest_region_roots(of.opening, d), rr)
+        got, at = labeling.forest_region_roots(of.opening, d)
+        np.testing.assert_array_equal(got, rr)
+        np.testing.assert_array_equal(rr.reshape(-1)[at[1:]], np.arange(1, len(at)))
+        assert at[0] == -1 and len(at) == rr.max() + 1
         np.testing.assert_array_equal(whole.definition_labels, oracles.forest_labels(of.forest, rr, s))
         small = core.forest_labeling(of.forest, rr, s, of.opening, keep_definition=False)
         assert small.definition_labels is None
