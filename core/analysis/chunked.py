@@ -8,19 +8,6 @@ import numpy as np
 CHUNK = 1 << 20  # voxels per chunk: temporaries of a few MB
 
 
-def scatter_on_roots(out: np.ndarray, roots_labels: np.ndarray, keys: np.ndarray, values: np.ndarray) -> None:
-    """``out[keys[x]] = values[x]`` for every voxel x where ``roots_labels`` is not 0.
-
-    Where several voxels share a key, the value of the last one in C order is kept (as with
-    one fancy assignment over the whole grid).
-    """
-    rl, k, v = roots_labels.reshape(-1), keys.reshape(-1), values.reshape(-1)
-    for lo in range(0, rl.size, CHUNK):
-        sel = np.flatnonzero(rl[lo:lo + CHUNK])
-        if sel.size:
-            out[k[lo:lo + CHUNK][sel]] = v[lo:lo + CHUNK][sel]
-
-
 def max_on_roots(out: np.ndarray, roots_labels: np.ndarray, keys: np.ndarray, values: np.ndarray) -> None:
     """``out[k] = max(out[k], values[x])`` over the voxels x with ``keys[x] == k`` where
     ``roots_labels`` is not 0 (the largest root opening of each, possibly merged, region)."""
