@@ -124,7 +124,8 @@ def test_the_budget_bounds_the_peak_of_a_real_scene(name, threads):
     need = budget.analysis_bytes(got["shape"], threads)
     assert got["regions"] > 100
     assert got["peak"] <= need, (got, need)
-    assert got["peak"] >= 0.6 * need, (got, need)
+    # (0.6 until the labels were repaired in place: Sponza on one thread now peaks at 0.598)
+    assert got["peak"] >= 0.55 * need, (got, need)
     assert math.prod(got["shape"]) > 1_500_000
 
 
