@@ -69,8 +69,8 @@ def forest_region_roots(opening: np.ndarray, distance: np.ndarray):
 
     Returns
     -------
-    (rr, roots_at) : the region roots (int32 grid) and one voxel of each (the first of its
-    runs along rows; :func:`root_voxels` may name another voxel of the same root).
+    (rr, roots_at) : the region roots (int32 grid) and one voxel of each, as
+    :func:`root_voxels` gives them.
     """
     om, dm = opening.reshape(-1), distance.reshape(-1)
     # (one byte a value where the openings fit: half the grid, and cc3d is 20 % faster)
@@ -105,7 +105,14 @@ def root_voxels(roots_labels: np.ndarray) -> np.ndarray:
     largest label, -1 for a label that no voxel holds (always for 0).
 
     Every voxel of a region root has the same opening (Definition 8) and, in Lf, the same
-    label, so one stands for all of them where a stage reads a root's opening or label.
+    label, so one stands for all of them where a stage reads a root's opening or label. The
+    voxel named is the first of one of the root's runs along rows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> root_voxels(np.array([[[0, 2, 2, 0, 1]]], np.int32)).tolist()
+    [-1, 4, 1]
     """
     flat = roots_labels.reshape(-1)
     at = []
