@@ -37,20 +37,25 @@ SCENES = ("two_rooms", "oa_rpg3dm2")
 
 
 def child(grid: Path, shape, threads: int) -> dict:
-    """In this process: one core.analyze of the grid; wall, CPU and stage seconds."""
+    """In this process: one core.analyze of the grid; wall, CPU and stage seconds (the worker
+    processes, if any, started before and their CPU seconds counted)."""
     import resource
     sys.path.insert(0, str(ROOT))
+    sys.path.insert(0, str(ROOT / "bench"))
+    import worker_probe
+
     import core
     solid = np.fromfile(grid, np.uint8).reshape(shape).astype(bool)
+    procs, _ = worker_probe.start(threads, solid.size)
 
     def cpu():
         r = resource.getrusage(resource.RUSAGE_SELF)
-        return r.ru_utime + r.ru_stime
+        return r.ru_utime + r.ru_stime + worker_probe.cpu_seconds(procs)
 
     c, t = cpu(), time.perf_counter()
     res = core.analyze(solid, threads=threads)
     return {"seconds": time.perf_counter() - t, "cpu_seconds": cpu() - c, "stages": res.stats["seconds"],
-            "regions": res.stats["regions"]}
+            "regions": res.stats["regions"], "processes": res.stats["processes"]}
 
 
 def measure(scene: str, n: int, threads: int, exe, env=None) -> dict | None:
