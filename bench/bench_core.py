@@ -98,7 +98,7 @@ def child(kind: str, grid: Path, shape, work: Path, threads=None) -> dict:
                "peak_bytes": together if together is not None else peak - base + wpeak,
                "measured_together": together is not None,
                "parent_peak_bytes": peak - base, "worker_peak_bytes": wpeak,
-               "workers": procs.size if procs is not None else 0, "worker_start_seconds": startup,
+               "workers": res.stats["processes"], "worker_start_seconds": startup,
                "threads": res.stats["threads"],
                "regions": res.stats["regions"], "portals": res.stats["portals"],
                "reassigned_voxels": res.stats["reassigned_voxels"],
