@@ -17,6 +17,7 @@ from .parallel import contiguous, copy_into, resolve_threads, run, slabs
 # a 512³ grid on two. The tests lower it to split even tiny grids.
 _MIN_LINES = 1 << 17
 _CACHE_LINES = 1 << 16  # lines swept together on one thread (see _dilate_slab)
+_PROC_SCRATCH = 5  # bytes a voxel of the grid at most for a piece's scratch, in each process
 
 
 @dataclass(frozen=True)
@@ -142,15 +143,21 @@ def _key_dtype(n: int, rmax: int):
     return bits, (np.uint16 if top < 2**16 else np.uint32)
 
 
-def _plan(shape, threads: int, procs=None):
+def _plan(shape, threads: int, procs=None, rmax: int = 0):
     """The slabs of rows (one per thread, or per worker process and the caller) and the rows
-    of a piece of a pass over ``shape``."""
+    of a piece of a pass over ``shape``. With processes, each has a piece's scratch of its own,
+    so a piece is at most :data:`_PROC_SCRATCH` bytes a voxel of the grid (OpenArena at 512,
+    whose 514-voxel lines made 65,536-line pieces of 336 MB, peaked at 24.3 bytes a voxel with
+    two of them; a 256³ grid's pieces are whole slabs, as before)."""
     n, rows, cols = shape
+    lines = _CACHE_LINES
     if procs is not None:
         parts = slabs(rows, procs.size + 1)
+        width = np.dtype(_key_dtype(n, rmax)[1]).itemsize
+        lines = min(lines, max(cols, int(_PROC_SCRATCH * n * rows * cols / (5 * width * n))))
     else:
         parts = slabs(rows, threads, max(1, _MIN_LINES // max(1, cols)))
-    step = max(1, min(_CACHE_LINES // max(1, cols), max(s.stop - s.start for s in parts)))
+    step = max(1, min(lines // max(1, cols), max(s.stop - s.start for s in parts)))
     return parts, step
 
 
@@ -166,7 +173,7 @@ def _scratch(shapes, rmax: int, threads: int, procs=None) -> list:
     """
     need, sets = 1, 1
     for shape in shapes:
-        parts, step = _plan(shape, threads, procs)
+        parts, step = _plan(shape, threads, procs, rmax)
         need = max(need, _scratch_bytes(shape, step, rmax))
         sets = max(sets, 1 if procs is not None else len(parts))
     return [tuple(np.empty(need, np.uint8) for _ in range(5)) for _ in range(sets)]
@@ -191,7 +198,7 @@ def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, scratch=None, new
     """
     bits, kdt = _key_dtype(rad.shape[0], rmax)
     out_src = new(rad.shape, np.uint16)
-    parts, step = _plan(rad.shape, threads, procs)
+    parts, step = _plan(rad.shape, threads, procs, rmax)
     if scratch is None:
         scratch = _scratch([rad.shape], rmax, threads, procs)
     tasks = [lambda s=s, w=w: _dilate_slab(rad, bits, kdt, out_src, w, s, step) for s, w in zip(parts, scratch)]

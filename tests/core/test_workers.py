@@ -156,3 +156,13 @@ def test_warm_starts_the_workers_without_waiting_and_extract_uses_them(procs):
     ex = core.extract(scene.vertices, scene.triangles, core.Settings(resolution=40, threads=2))
     assert ex.stats["processes"] == 1 and ex.stats["threads"] == 2
     assert workers._POOL["pool"] is started  # the same processes, not new ones
+
+
+def test_small_scratch_pieces_in_the_workers_give_the_same_result(procs, monkeypatch):
+    """Each process sweeps its slab by pieces of at most _PROC_SCRATCH bytes a voxel: down to one
+    row a piece, the result is the one-thread one."""
+    solid = core.scenes.synthetic.two_rooms(30, seed=8, height=26)
+    one = core.analyze(solid, threads=1)
+    monkeypatch.setattr(opening, "_PROC_SCRATCH", 1e-6)
+    _same(one, core.analyze(solid, threads=3))
+    assert workers.pool(3).tasks > 0
