@@ -5,6 +5,7 @@ import grids
 import numpy as np
 import oracles
 import pytest
+from same import same_result
 
 import core
 import core.analysis.centres
@@ -34,20 +35,6 @@ def tiny_slabs(monkeypatch, request):
     monkeypatch.setattr(core.analysis.parallel, "MIN_SLAB", 1)
 
 
-def _same(a, b):
-    """Two analysis results are identical: every array (values and dtype), portal, region, count."""
-    for name in ("distance", "opening", "parents", "region_roots", "labels"):
-        x, y = getattr(a, name), getattr(b, name)
-        assert x.dtype == y.dtype, name
-        np.testing.assert_array_equal(x, y, err_msg=name)
-    assert [p.regions for p in a.portals] == [p.regions for p in b.portals]
-    for p, q in zip(a.portals, b.portals):
-        np.testing.assert_array_equal(p.faces, q.faces)
-    assert a.regions == b.regions
-    for key in ("regions", "portals", "reassigned_voxels", "detached_parts"):
-        assert a.stats[key] == b.stats[key]
-
-
 @pytest.mark.parametrize("border", ["empty", "solid"])
 def test_any_thread_count_gives_the_one_thread_result(tiny_slabs, border):
     n = 0
@@ -57,7 +44,7 @@ def test_any_thread_count_gives_the_one_thread_result(tiny_slabs, border):
         one = core.analyze(solid, border=border, threads=1)
         assert one.stats["threads"] == 1
         for t in (2, 3, 7):
-            _same(one, core.analyze(solid, border=border, threads=t))
+            same_result(one, core.analyze(solid, border=border, threads=t))
         n += 1
     assert n > 120
 
@@ -98,8 +85,8 @@ def test_lines_swept_by_small_pieces_give_the_whole_sweep(monkeypatch):
     for lines in (1, 2, 3):
         monkeypatch.setattr(core.analysis.opening, "_CACHE_LINES", lines)
         for s, w in zip(cases, whole):
-            _same(w, core.analyze(s, threads=1))
-            _same(w, core.analyze(s, threads=3))
+            same_result(w, core.analyze(s, threads=1))
+            same_result(w, core.analyze(s, threads=3))
     assert len(cases) > 40
 
 
@@ -110,8 +97,8 @@ def test_a_larger_grid_in_a_few_large_slabs(monkeypatch):
     monkeypatch.setattr(core.analysis.distance, "_MIN_PLANE", 300)
     solid = core.scenes.synthetic.two_rooms(40, seed=3, height=40)
     one = core.analyze(solid, threads=1)
-    _same(one, core.analyze(solid, threads=2))
-    _same(one, core.analyze(solid, threads=None))
+    same_result(one, core.analyze(solid, threads=2))
+    same_result(one, core.analyze(solid, threads=None))
     assert len(one.portals) > 0
 
 

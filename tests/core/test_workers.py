@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 import pytest
+from same import same_result
 
 import core
 import core.analysis.workers as workers
@@ -31,17 +32,6 @@ def _shm_names():
     return set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
 
 
-def _same(a, b):
-    for name in ("distance", "opening", "parents", "region_roots", "labels"):
-        x, y = getattr(a, name), getattr(b, name)
-        assert x.dtype == y.dtype, name
-        np.testing.assert_array_equal(x, y, err_msg=name)
-    assert [p.regions for p in a.portals] == [p.regions for p in b.portals]
-    for p, q in zip(a.portals, b.portals):
-        np.testing.assert_array_equal(p.faces, q.faces)
-    assert a.regions == b.regions
-
-
 @pytest.mark.parametrize("border", ["empty", "solid"])
 def test_worker_processes_give_the_one_thread_result(procs, border):
     before = _shm_names()
@@ -51,7 +41,7 @@ def test_worker_processes_give_the_one_thread_result(procs, border):
         p = workers.pool(t)
         assert p is not None and p.size == t - 1
         tasks = p.tasks
-        _same(one, core.analyze(solid, border=border, threads=t))
+        same_result(one, core.analyze(solid, border=border, threads=t))
         # the distance's groups (at most 3), the opening's three passes, scratch and centres
         assert p.tasks - tasks == min(t, distance.MAX_GROUPS) - 1 + (t - 1) * 5
     assert len(one.portals) > 0
@@ -93,7 +83,7 @@ def test_a_worker_killed_between_analyses_is_started_again(procs):
     first = workers.pool(2)
     os.kill(first.pids()[0], signal.SIGKILL)
     first._procs[0].wait()
-    _same(ref, core.analyze(solid, threads=2))
+    same_result(ref, core.analyze(solid, threads=2))
     second = workers.pool(2)
     assert second is not first and second.tasks > 0
 
@@ -119,7 +109,7 @@ def test_no_python_means_threads(procs, monkeypatch):
     monkeypatch.setattr(sys, "executable", "/usr/bin/blender")
     assert workers.pool(2) is None
     solid = core.scenes.synthetic.two_rooms(20, seed=1, height=16)
-    _same(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
+    same_result(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
 
 
 def test_a_worker_that_cannot_start_is_given_up_once(procs, monkeypatch, tmp_path):
@@ -130,7 +120,7 @@ def test_a_worker_that_cannot_start_is_given_up_once(procs, monkeypatch, tmp_pat
     assert workers.pool(2) is None
     assert workers._POOL["failed"]
     solid = core.scenes.synthetic.two_rooms(20, seed=1, height=16)
-    _same(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
+    same_result(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
 
 
 def test_too_little_shared_memory_means_threads(procs):
@@ -164,5 +154,5 @@ def test_small_scratch_pieces_in_the_workers_give_the_same_result(procs, monkeyp
     solid = core.scenes.synthetic.two_rooms(30, seed=8, height=26)
     one = core.analyze(solid, threads=1)
     monkeypatch.setattr(opening, "_PROC_SCRATCH", 1e-6)
-    _same(one, core.analyze(solid, threads=3))
+    same_result(one, core.analyze(solid, threads=3))
     assert workers.pool(3).tasks > 0
