@@ -126,6 +126,8 @@ def test_cli_extract_sweeps_in_worker_processes(blender_root, installed_user, tw
     worker process for a grid of more than 2**22 voxels, and the result is the one-thread one."""
     if os.cpu_count() < 2:
         pytest.skip("one core: no worker process")
+    if os.path.isdir("/dev/shm") and shutil.disk_usage("/dev/shm").free < 2**30:
+        pytest.skip("less than 1 GB free in /dev/shm: the analysis keeps to threads there")
     stats = {}
     for threads in (1, 2):
         out = tmp_path / f"out{threads}"
