@@ -61,7 +61,7 @@ def spec(a):
     if not isinstance(a, np.ndarray):
         return a
     ptr = a.__array_interface__["data"][0]
-    for name, (_, start, nbytes) in _ARRAYS.items():
+    for name, (_, start, nbytes) in list(_ARRAYS.items()):  # a snapshot: another analysis may add one
         if start <= ptr < start + max(1, nbytes):
             return ("shared", name, ptr - start, a.shape, a.strides, a.dtype.str)
     raise ValueError("an array passed to a worker must be in shared memory (core.analysis.shared.arena)")

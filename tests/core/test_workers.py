@@ -156,3 +156,24 @@ def test_small_scratch_pieces_in_the_workers_give_the_same_result(procs, monkeyp
     monkeypatch.setattr(opening, "_PROC_SCRATCH", 1e-6)
     same_result(one, core.analyze(solid, threads=3))
     assert workers.pool(3).tasks > 0
+
+
+def test_two_analyses_on_threads_share_the_workers_in_turn(procs):
+    import threading
+    grids = [core.scenes.synthetic.two_rooms(26, seed=s, height=22) for s in (11, 12)]
+    want = [core.analyze(g, threads=1) for g in grids]
+    got = [None, None]
+
+    def run(i):
+        got[i] = [core.analyze(grids[i], threads=2) for _ in range(3)]
+
+    ts = [threading.Thread(target=run, args=(i,)) for i in (0, 1)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    for w, g in zip(want, got):
+        for r in g:
+            same_result(w, r)
+            assert r.stats["processes"] == 1
+    assert not shared._ARRAYS
