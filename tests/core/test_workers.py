@@ -176,4 +176,6 @@ def test_two_analyses_on_threads_share_the_workers_in_turn(procs):
         for r in g:
             same_result(w, r)
             assert r.stats["processes"] == 1
-    assert not shared._ARRAYS
+    assert shared._ARRAYS  # the results' forests are in shared memory while they live
+    del got[:], r, g
+    assert not shared._ARRAYS  # and go with them
