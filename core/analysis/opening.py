@@ -54,7 +54,10 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
     Returns
     -------
     OpeningForest
-        ``opening`` (Definition 4) and ``forest`` (Definition 7).
+        ``opening`` (Definition 4) and ``forest`` (Definition 7). When worker processes made
+        it, ``forest`` lives in shared memory whose name is gone once this returns: an array
+        like any other, freed with it, except that a forked child shares its pages instead
+        of copying them on write.
 
     Notes
     -----
