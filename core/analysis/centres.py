@@ -34,7 +34,7 @@ def centres(src: dict, shape, threads: int = 1, new=np.empty, procs=None) -> np.
         return forest
     if procs is not None:
         parts = slabs(n0, procs.size + 1)
-        procs.run(_centres_task, [(src[0], src[1], src[2], forest, s.start, s.stop) for s in parts[1:]],
+        procs.run(_centres_range, [(src[0], src[1], src[2], forest, s.start, s.stop) for s in parts[1:]],
                   local=lambda: _centres_range(src[0], src[1], src[2], forest, parts[0].start, parts[0].stop))
         return forest
     # Slabs of about _SLAB voxels: small temporaries, and all of them made here, in the
@@ -66,13 +66,9 @@ def _offsets(shape, idx):
             np.arange(n2, dtype=idx) * (n0 * n1))
 
 
-def _centres_task(src0, src1, src2, forest, lo: int, hi: int) -> None:
-    """A worker process's x planes ``lo:hi`` of :func:`centres`."""
-    _centres_range(src0, src1, src2, forest, lo, hi)
-
-
 def _centres_range(src0, src1, src2, forest, lo: int, hi: int) -> None:
-    """:func:`_centres_slab` on the x planes ``lo:hi``, by slabs of about :data:`_SLAB` voxels."""
+    """:func:`_centres_slab` on the x planes ``lo:hi``, by slabs of about :data:`_SLAB` voxels
+    (a worker process's share, or the caller's)."""
     n0, n1, n2 = forest.shape
     per = max(1, min(n0, _SLAB // (n1 * n2)))
     scratch = _buffers(per * n1 * n2)

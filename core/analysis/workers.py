@@ -69,8 +69,9 @@ class Pool:
         proc = subprocess.Popen([sys.executable, "-c", _BOOT], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                 stderr=subprocess.DEVNULL, creationflags=flags,
                                 start_new_session=os.name == "posix")  # Ctrl+C goes to the caller only
-        pickle.dump([_ROOT] + [p for p in sys.path if p], proc.stdin)
-        proc.stdin.flush()
+        with contextlib.suppress(OSError, ValueError):  # one that ended at once: its reader says so
+            pickle.dump([_ROOT] + [p for p in sys.path if p], proc.stdin)
+            proc.stdin.flush()
         replies = queue.SimpleQueue()
         threading.Thread(target=_read_replies, args=(proc.stdout, replies), daemon=True,
                          name="openportals-worker-reader").start()

@@ -112,11 +112,15 @@ def test_no_python_means_threads(procs, monkeypatch):
     same_result(core.analyze(solid, threads=1), core.analyze(solid, threads=2))
 
 
-def test_a_worker_that_cannot_start_is_given_up_once(procs, monkeypatch, tmp_path):
+@pytest.mark.parametrize("path_entries", [0, 20_000])
+def test_a_worker_that_cannot_start_is_given_up_once(procs, monkeypatch, tmp_path, path_entries):
+    """A Python that ends at once; with a long sys.path (more than a pipe holds) the first
+    message to it meets a broken pipe, which must not escape either."""
     fake = tmp_path / "python3"
     fake.write_text("#!/bin/sh\nexit 3\n")
     fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
     monkeypatch.setattr(sys, "executable", str(fake))
+    monkeypatch.setattr(sys, "path", sys.path + [f"/nowhere/{i:08d}" for i in range(path_entries)])
     assert workers.pool(2) is None
     assert workers._POOL["failed"]
     solid = core.scenes.synthetic.two_rooms(20, seed=1, height=16)
