@@ -157,7 +157,8 @@ def _plan(shape, threads: int, procs=None, rmax: int = 0):
     if procs is not None:
         parts = slabs(rows, procs.size + 1)
         width = np.dtype(_key_dtype(n, rmax)[1]).itemsize
-        lines = min(lines, max(cols, int(_PROC_SCRATCH * n * rows * cols / (5 * width * n))))
+        # five buffers of ``width`` bytes for each voxel of a piece's lines of n voxels
+        lines = min(lines, max(cols, int(_PROC_SCRATCH * rows * cols / (5 * width))))
     else:
         parts = slabs(rows, threads, max(1, _MIN_LINES // max(1, cols)))
     step = max(1, min(lines // max(1, cols), max(s.stop - s.start for s in parts)))
