@@ -37,7 +37,7 @@ def cpu_seconds(procs) -> float:
         return 0.0
     tick = os.sysconf("SC_CLK_TCK")
     total = 0.0
-    for pid in (procs.whole if hasattr(procs, "whole") else procs).pids()[:procs.size]:
+    for pid in procs.pids():
         with open(f"/proc/{pid}/stat") as f:
             fields = f.read().rsplit(")", 1)[1].split()
         total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime

@@ -219,6 +219,9 @@ class _Part:
     def tasks(self) -> int:
         return self.whole.tasks
 
+    def pids(self) -> list:
+        return self.whole.pids()[:self.size]
+
     def run(self, func, calls, local=None) -> list:
         return self.whole.run(func, calls, local)
 
