@@ -30,8 +30,13 @@ CORE_THREAD_BYTES = 4 * 2**20
 # Grids of at least this many voxels, analysed on several cores, sweep in worker processes
 # (core.analysis.workers), one fewer than the threads; each costs its interpreter, NumPy and the
 # core (measured: 40 MB resident once started). Their share of the sweeps' scratch is in the
-# bytes per voxel (it is what a second thread's was).
-PROCESS_MIN_VOXELS = 1 << 22
+# bytes per voxel (it is what a second thread's was). Below it (about 203³) one process is
+# faster: every array a worker shares is fresh shared memory, whose pages cost 4-6 us each to
+# fault in on the benchmark machine, where one process reuses the pages of its heap
+# (kept_pages). Measured there: OpenArena and Sponza at 256 (6.0 and 4.5 M voxels) and
+# two_rooms at 192³ (7.1 M) ran 5-15 % slower on two processes than on one; two_rooms at 224³
+# (11.2 M) 10-25 % faster.
+PROCESS_MIN_VOXELS = 1 << 23
 CORE_PROCESS_BYTES = 48 * 2**20
 
 # Peak bytes per voxel of core.voxelize: the bool grid itself, the fill's parity grids
@@ -129,6 +134,24 @@ def _malloc_trim():
 _TRIM = _malloc_trim()
 
 
+def _mallopt():
+    """glibc's ``mallopt``, or None on other C libraries."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        opt = libc.mallopt
+    except (OSError, AttributeError, TypeError):
+        return None
+    opt.argtypes, opt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    return opt
+
+
+_MALLOPT = _mallopt() if _TRIM is not None else None
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_KEEP_BYTES = 2**31 - 1  # blocks up to this size come from, and go back to, the heap while kept
+_GLIBC_DEFAULT = 128 * 1024  # glibc's initial thresholds for both
+_KEEP_STATE = {"depth": 0}
+
+
 def _hugepage_toggle():
     """NumPy's switch for ``madvise(MADV_HUGEPAGE)`` on large arrays (the one the environment
     variable NUMPY_MADVISE_HUGEPAGE sets at import), or None where this NumPy has none."""
@@ -176,15 +199,47 @@ def small_pages():
                 _HUGEPAGES(_PAGES_STATE["before"])
 
 
-def release_free_memory() -> None:
+def release_free_memory(force: bool = False) -> None:
     """Give the pages of freed temporaries back to the system (glibc only; elsewhere nothing).
 
     glibc keeps freed blocks of up to 32 MB in its heaps, where the next, larger, array
     cannot use them; between the stages of :func:`core.analyze` that kept 4-8 bytes a voxel
     resident for nothing, which :data:`CORE_BYTES_PER_VOXEL` would otherwise have to cover.
+    Inside :func:`kept_pages` only ``force`` gives them back (the block keeps them on purpose).
     """
-    if _TRIM is not None:
+    if _TRIM is not None and (force or _KEEP_STATE["depth"] == 0):
         _TRIM(0)
+
+
+@contextlib.contextmanager
+def kept_pages():
+    """Within the block, freed arrays stay in the process for the next ones (glibc only):
+    large arrays come from the heap instead of fresh mappings, and freed ones are not handed
+    back to the system, so that the next stage's arrays reuse pages already faulted in.
+
+    On the benchmark machine (a virtual machine) a fresh 4 KiB page costs about 4 us to
+    fault in (``bench/bench_pages.py``); a 256³ analysis faulted in 825 MB of them, a
+    quarter of its time in system calls. When the last of any concurrent blocks leaves,
+    glibc's initial thresholds (128 KiB, fixed from then on) are set again and the free
+    memory is given back. Elsewhere nothing changes.
+    """
+    if _MALLOPT is None:
+        yield
+        return
+    with _PAGES_LOCK:
+        if _KEEP_STATE["depth"] == 0:
+            _MALLOPT(_M_MMAP_THRESHOLD, _KEEP_BYTES)
+            _MALLOPT(_M_TRIM_THRESHOLD, _KEEP_BYTES)
+        _KEEP_STATE["depth"] += 1
+    try:
+        yield
+    finally:
+        with _PAGES_LOCK:
+            _KEEP_STATE["depth"] -= 1
+            if _KEEP_STATE["depth"] == 0:
+                _MALLOPT(_M_MMAP_THRESHOLD, _GLIBC_DEFAULT)
+                _MALLOPT(_M_TRIM_THRESHOLD, _GLIBC_DEFAULT)
+                _TRIM(0)
 
 
 def analysis_bytes(shape, threads: int = 1, processes=None) -> int:
@@ -196,7 +251,7 @@ def analysis_bytes(shape, threads: int = 1, processes=None) -> int:
     --------
     >>> analysis_bytes((100, 100, 100)) == 100**3 * CORE_BYTES_PER_VOXEL + CORE_FIXED_BYTES + CORE_THREAD_BYTES
     True
-    >>> analysis_bytes((200, 200, 200), 2) - analysis_bytes((200, 200, 200), 2, processes=0) == CORE_PROCESS_BYTES
+    >>> analysis_bytes((256, 256, 256), 2) - analysis_bytes((256, 256, 256), 2, processes=0) == CORE_PROCESS_BYTES
     True
     """
     voxels, threads = math.prod(int(n) for n in shape), max(1, int(threads))

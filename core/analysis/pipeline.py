@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..budget import check_analysis, release_free_memory, small_pages
+from ..budget import check_analysis, kept_pages, release_free_memory, small_pages
 from ..voxels.grid import VoxelGrid, as_solid, border_values
 from .chunked import lookup
 from .distance import chessboard_distance
@@ -88,7 +88,7 @@ def analyze(grid, border: str = "empty", *, merge: float = DEFAULT_MERGE, labeli
         grid = VoxelGrid(as_solid(grid))
     else:
         grid = grid.with_solid(as_solid(grid.solid))
-    with small_pages():
+    with small_pages(), kept_pages():
         return analyze_checked(grid, border, labeling, threads, merge)
 
 
@@ -114,7 +114,10 @@ def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 
 
     t = time.perf_counter()
     of = opening_forest(dist, threads=threads)
-    release_free_memory()
+    # Even inside kept_pages: the opening's freed scratch, in pieces that the region roots'
+    # int32 grids do not fit, would stay beside them (OpenArena at 512 on one thread peaked
+    # at 24.5 bytes a voxel with it kept, 20.2 without).
+    release_free_memory(force=True)
     times["opening"] = time.perf_counter() - t
 
     t = time.perf_counter()

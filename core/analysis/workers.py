@@ -36,8 +36,8 @@ from ..budget import PROCESS_MIN_VOXELS, release_free_memory
 from . import shared
 from .parallel import cpu_count
 
-# Grids smaller than this (about 161³) run on threads: their analysis takes a few tenths of a
-# second, what starting a worker costs the first time. The tests lower it.
+# Grids smaller than this (about 203³) run on threads: there one process is faster than two
+# (core.budget.PROCESS_MIN_VOXELS says why). The tests lower it.
 MIN_VOXELS = PROCESS_MIN_VOXELS
 MAX_WORKERS = None  # at most this many processes in all (None: one per core); the tests raise it
 STARTUP_SECONDS = 60.0  # a worker that has not imported NumPy and the core by then is given up

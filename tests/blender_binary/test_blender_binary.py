@@ -123,7 +123,7 @@ def test_cli_extract(blender_root, installed_user, two_rooms_blend, tmp_path, sc
 
 def test_cli_extract_sweeps_in_worker_processes(blender_root, installed_user, two_rooms_blend, tmp_path):
     """Debian's Blender (its sys.executable is the system's python3.13) starts the analysis'
-    worker process for a grid of more than 2**22 voxels, and the result is the one-thread one."""
+    worker process for a grid of more than 2**23 voxels, and the result is the one-thread one."""
     if os.cpu_count() < 2:
         pytest.skip("one core: no worker process")
     if os.path.isdir("/dev/shm") and shutil.disk_usage("/dev/shm").free < 2**30:

@@ -181,3 +181,52 @@ def test_small_pages_nested_restores_the_hint_when_the_last_block_leaves():
         toggle(before)
     assert between is False and after is True
 
+
+
+KEPT_CHILD = textwrap.dedent("""
+    import json, resource, sys
+    sys.path.insert(0, {root!r})
+    import numpy as np
+    from core import budget
+
+    def faults():  # minor page faults of making, writing and freeing a fresh 64 MB array
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+        a = np.ones(64 << 20, np.uint8)
+        del a
+        return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
+
+    got = {{}}
+    with budget.small_pages():  # 4 KiB pages, as inside core.analyze
+        faults()
+        got["outside"] = faults()
+        with budget.kept_pages():
+            with budget.kept_pages():  # nested, as two analyses on threads
+                faults()
+                got["kept"] = faults()
+            got["kept_outer"] = faults()
+            budget.release_free_memory()
+            got["kept_released"] = faults()
+            budget.release_free_memory(force=True)
+            got["kept_forced"] = faults()
+        got["after"] = faults()
+    print(json.dumps(got))
+""")
+
+
+@pytest.mark.skipif(budget._MALLOPT is None or not Path("/proc/self/status").exists(),
+                    reason="glibc on Linux only: elsewhere kept_pages changes nothing")
+def test_kept_pages_reuses_freed_arrays_pages_until_the_last_block_leaves():
+    """Inside budget.kept_pages (core.analyze runs in it) a freed 64 MB array's pages serve the
+    next array without faulting in again, also after a plain release_free_memory; a forced
+    release gives them back, and once the outer block leaves every array faults its pages anew."""
+    thp = Path("/sys/kernel/mm/transparent_hugepage/enabled")
+    if thp.exists() and "[always]" in thp.read_text():
+        pytest.skip("transparent huge pages always on: fresh arrays fault by 2 MB, the counts say little")
+    out = subprocess.run([sys.executable, "-c", KEPT_CHILD.format(root=str(ROOT))], capture_output=True,
+                         text=True, check=True)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    pages = (64 << 20) // 4096
+    for key in ("outside", "kept_forced", "after"):
+        assert got[key] > 0.9 * pages, (key, got)
+    for key in ("kept", "kept_outer", "kept_released"):
+        assert got[key] < 0.05 * pages, (key, got)
