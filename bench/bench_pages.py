@@ -27,9 +27,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 
-def timed(fn) -> float:
+def timed(fn, *args) -> float:
     t = time.perf_counter()
-    fn()
+    fn(*args)
     return time.perf_counter() - t
 
 
@@ -40,21 +40,21 @@ def one_repetition(nbytes: int) -> dict:
 
     out = {}
     a = np.empty(nbytes, np.uint8)
-    out["private_first"] = timed(lambda: a.fill(1))
-    out["private_again"] = timed(lambda: a.fill(2))
+    out["private_first"] = timed(a.fill, 1)
+    out["private_again"] = timed(a.fill, 2)
     del a
     shm = shared_memory.SharedMemory(create=True, size=nbytes)
     try:
         b = np.ndarray(nbytes, np.uint8, buffer=shm.buf)
-        out["shared_first"] = timed(lambda: b.fill(1))
-        out["shared_again"] = timed(lambda: b.fill(2))
+        out["shared_first"] = timed(b.fill, 1)
+        out["shared_again"] = timed(b.fill, 2)
         del b
     finally:
         shm.close()
         shm.unlink()
     with shared.arena(True) as new:
         c = new((nbytes,), np.uint8)
-        out["arena_first"] = timed(lambda: c.fill(1))
+        out["arena_first"] = timed(c.fill, 1)
         del c
     return out
 
