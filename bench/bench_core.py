@@ -47,6 +47,18 @@ SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_T
                  "NUMBA_NUM_THREADS": "1"}
 
 
+def cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo (Linux), else what ``platform`` says."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 # ---- measuring inside a child ---------------------------------------------------------------
 
 def _status_kb(field: str) -> int:
@@ -487,7 +499,7 @@ def main(argv=None):
             versions[dist] = None
     result = {
         "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
-        "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(),
                     "loadavg_at_start": load_at_start, "loadavg_at_end": os.getloadavg()},
         "versions": versions, "seconds_total": time.time() - t0,
         "rows": rows, "summary": summarize(rows),
@@ -528,7 +540,8 @@ def write_doc(md: Path, table: str, result: dict) -> None:
         sc = r.get("scipy", {})
         if "equals_core_distance" in sc:
             extra.append(f"- {r['n']}: scipy cdt == core D: {sc['equals_core_distance']}")
-    block = (f"{start}\nMeasured {result['date_utc']} UTC on {result['machine']['cores']} cores "
+    block = (f"{start}\nMeasured {result['date_utc']} UTC on {result['machine']['cores']} cores of "
+             f"\"{result['machine']['cpu']}\" "
              f"(load average at the start {', '.join(f'{x:.1f}' for x in result['machine'].get('loadavg_at_start', ()))}, "
              f"at the end {', '.join(f'{x:.1f}' for x in result['machine']['loadavg_at_end'])}; "
              f"the machine was shared), versions {result['versions']}.\n\n{table}\n\n" + "\n".join(extra) + f"\n{end}")
