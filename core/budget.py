@@ -120,32 +120,20 @@ def default_analysis_max_bytes() -> int:
     return DEFAULT_MAX_BYTES if avail is None else int(avail * AVAILABLE_SHARE)
 
 
-def _malloc_trim():
-    """glibc's ``malloc_trim``, or None on other C libraries (macOS, Windows, musl)."""
+def _glibc(name: str, argtypes):
+    """The C library's function ``name`` (returning int), or None where the C library has
+    none (macOS, Windows, musl: ``malloc_trim`` and ``mallopt`` are glibc's)."""
     try:
         libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        trim = libc.malloc_trim
+        func = getattr(libc, name)
     except (OSError, AttributeError, TypeError):
         return None
-    trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
-    return trim
+    func.argtypes, func.restype = argtypes, ctypes.c_int
+    return func
 
 
-_TRIM = _malloc_trim()
-
-
-def _mallopt():
-    """glibc's ``mallopt``, or None on other C libraries."""
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        opt = libc.mallopt
-    except (OSError, AttributeError, TypeError):
-        return None
-    opt.argtypes, opt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-    return opt
-
-
-_MALLOPT = _mallopt() if _TRIM is not None else None
+_TRIM = _glibc("malloc_trim", [ctypes.c_size_t])
+_MALLOPT = _glibc("mallopt", [ctypes.c_int, ctypes.c_int]) if _TRIM is not None else None
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 _KEEP_BYTES = 2**31 - 1  # blocks up to this size come from, and go back to, the heap while kept
 _GLIBC_DEFAULT = 128 * 1024  # glibc's initial thresholds for both
@@ -186,17 +174,28 @@ def small_pages():
     if _HUGEPAGES is None:
         yield
         return
+    def enter():
+        _PAGES_STATE["before"] = _HUGEPAGES(False)
+
+    with _outermost(_PAGES_STATE, enter, lambda: _HUGEPAGES(_PAGES_STATE["before"])):
+        yield
+
+
+@contextlib.contextmanager
+def _outermost(state: dict, enter, leave):
+    """``enter()`` as the first of nested or concurrent blocks on ``state`` enters, ``leave()``
+    as the last leaves (also after an error)."""
     with _PAGES_LOCK:
-        if _PAGES_STATE["depth"] == 0:
-            _PAGES_STATE["before"] = _HUGEPAGES(False)
-        _PAGES_STATE["depth"] += 1
+        if state["depth"] == 0:
+            enter()
+        state["depth"] += 1
     try:
         yield
     finally:
         with _PAGES_LOCK:
-            _PAGES_STATE["depth"] -= 1
-            if _PAGES_STATE["depth"] == 0:
-                _HUGEPAGES(_PAGES_STATE["before"])
+            state["depth"] -= 1
+            if state["depth"] == 0:
+                leave()
 
 
 def release_free_memory(force: bool = False) -> None:
@@ -226,20 +225,16 @@ def kept_pages():
     if _MALLOPT is None:
         yield
         return
-    with _PAGES_LOCK:
-        if _KEEP_STATE["depth"] == 0:
-            _MALLOPT(_M_MMAP_THRESHOLD, _KEEP_BYTES)
-            _MALLOPT(_M_TRIM_THRESHOLD, _KEEP_BYTES)
-        _KEEP_STATE["depth"] += 1
-    try:
+    def thresholds(value):
+        _MALLOPT(_M_MMAP_THRESHOLD, value)
+        _MALLOPT(_M_TRIM_THRESHOLD, value)
+
+    def leave():
+        thresholds(_GLIBC_DEFAULT)
+        _TRIM(0)
+
+    with _outermost(_KEEP_STATE, lambda: thresholds(_KEEP_BYTES), leave):
         yield
-    finally:
-        with _PAGES_LOCK:
-            _KEEP_STATE["depth"] -= 1
-            if _KEEP_STATE["depth"] == 0:
-                _MALLOPT(_M_MMAP_THRESHOLD, _GLIBC_DEFAULT)
-                _MALLOPT(_M_TRIM_THRESHOLD, _GLIBC_DEFAULT)
-                _TRIM(0)
 
 
 def analysis_bytes(shape, threads: int = 1, processes=None) -> int:
