@@ -97,7 +97,7 @@ test-np2: $(VENV2)/.installed
 
 ## bench: the benchmarks at their default sizes (installs their own peers; under 15 minutes):
 ## core vs C++/scipy/PoreSpy, voxelizer vs trimesh, the paper's claims, the named-space scores,
-## the light portals' fit and renders (CSV, JSON and charts into docs/)
+## the light portals' fit, and one case of their renders as a smoke run (to out/bench)
 bench: $(VENV)/.installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py --porespy-max 256
@@ -105,12 +105,15 @@ bench: $(VENV)/.installed
 	$(PY) bench/claims.py
 	$(PY) bench/regions.py --out out/bench
 	$(PY) bench/light_portals_fit.py
+	$(PY) bench/light_portals.py --quick --out out/bench
+
+## bench-full: the long runs behind the rest of docs/ (an hour or more): the light portals' renders
+## (every case; CSV, JSON and charts into docs/), the resolution sweep to 512, the named-space
+## scores under shifts and turns (make bench scores them unmoved, to out/bench), scaling to 512^3,
+## the whole operator's stages
+bench-full: bench
 	$(PY) bench/light_portals.py
 	$(PY) bench/light_portals_chart.py
-
-## bench-full: the long runs behind the rest of docs/ (an hour or more): the resolution sweep to 512,
-## the named-space scores under shifts and turns (make bench scores them unmoved, to out/bench), scaling to 512^3, the whole operator's stages
-bench-full: bench
 	$(PY) bench/sweep.py --merge 0 --out docs
 	$(PY) bench/regions.py --full
 	$(PY) bench/bench_scaling.py

@@ -11,6 +11,7 @@ registers the CLI command `openportals` (`blender -b scene.blend -c openportals 
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import zipfile
@@ -131,14 +132,14 @@ def test_cli_extract_sweeps_in_worker_processes(blender_root, installed_user, tw
     stats = {}
     for threads in (1, 2):
         out = tmp_path / f"out{threads}"
-        proc = blender_root.blender("-b", two_rooms_blend, "-c", EXTENSION_ID, "extract", "--resolution", "300",
+        proc = blender_root.blender("-b", two_rooms_blend, "-c", EXTENSION_ID, "extract", "--resolution", "360",
                                     "--threads", str(threads), "--out", out, user_resources=installed_user,
                                     timeout=300)
         path = out / "stats.json"
         assert path.is_file(), f"no stats.json\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
         stats[threads] = json.loads(path.read_text())
     assert stats[1]["processes"] == 0 and stats[2]["processes"] == 1, (stats[1]["processes"], stats[2]["processes"])
-    assert max(stats[2]["shape"]) > 300 and stats[2]["threads"] == 2
+    assert math.prod(stats[2]["shape"]) >= 2**23 and stats[2]["threads"] == 2
     for key in ("regions", "portals", "paper_regions", "reassigned_voxels", "shape"):
         assert stats[1][key] == stats[2][key], key
     print("workers", stats[2]["shape"], stats[2]["seconds"]["analyze"], stats[1]["seconds"]["analyze"])
