@@ -88,8 +88,7 @@ def analyze(grid, border: str = "empty", *, merge: float = DEFAULT_MERGE, labeli
         grid = VoxelGrid(as_solid(grid))
     else:
         grid = grid.with_solid(as_solid(grid.solid))
-    with small_pages(), kept_pages():
-        return analyze_checked(grid, border, labeling, threads, merge)
+    return analyze_checked(grid, border, labeling, threads, merge)
 
 
 def _leaves(labeling, fl, of, rr, solid):
@@ -104,7 +103,14 @@ def _leaves(labeling, fl, of, rr, solid):
 
 def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1,
                     merge: float = DEFAULT_MERGE) -> AnalysisResult:
-    """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``)."""
+    """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``), as
+    :func:`core.extract` and :func:`core.extract_light_portals` call it too: all of them with small pages and
+    freed arrays' pages kept for the next (:func:`core.budget.small_pages`, :func:`core.budget.kept_pages`)."""
+    with small_pages(), kept_pages():
+        return _stages(grid, border, labeling, threads, merge)
+
+
+def _stages(grid: VoxelGrid, border: str, labeling: str, threads: int, merge: float) -> AnalysisResult:
     solid = grid.solid
     times = {}
     t = time.perf_counter()
