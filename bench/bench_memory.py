@@ -44,6 +44,9 @@ def make_grid(scene: str, resolution: int):
     if scene == "two_rooms":
         from core.scenes.synthetic import two_rooms
         return two_rooms(resolution, seed=0, height=resolution)
+    if scene in core.scenes.SAMPLE_NAMES:  # the product's sample scenes
+        s = core.scenes.sample_scene(scene)
+        return core.voxelize(s.vertices, s.triangles, resolution=resolution).solid
     from scenes import read_obj, scene_path
     path = scene_path(scene)
     if path is None:

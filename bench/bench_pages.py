@@ -6,7 +6,7 @@ against one in shared memory (as its worker processes use), in the same run.
 Each repetition, in this process and in this order: a new private array written once (with
 NumPy's transparent-huge-page hint off, as inside ``core.analyze``, so small pages), written
 again (its pages now present); a new ``multiprocessing.shared_memory`` block written once,
-and again; and a block made the way the core makes them (``core.analysis.shared.arena``).
+and again; and a block made the way the core makes them (``core._runtime.shared.arena``).
 Prints the milliseconds of each and microseconds a 4 KiB page, and the ratio of a fresh
 shared page to a fresh private one. Every array a stage of the worker processes makes is a
 fresh shared block, so this is what they pay beyond the threads' way (at 256³ the opening's
@@ -36,7 +36,7 @@ def timed(fn, *args) -> float:
 def one_repetition(nbytes: int) -> dict:
     from multiprocessing import shared_memory
 
-    from core.analysis import shared
+    from core._runtime import shared
 
     out = {}
     a = np.empty(nbytes, np.uint8)

@@ -1,4 +1,4 @@
-"""The analysis' worker processes (core.analysis.workers) as the benchmarks see them: started
+"""The analysis' worker processes (core._runtime.workers) as the benchmarks see them: started
 before the timing (once per process; core.extract starts them while it voxelizes), their peak
 private memory and their CPU seconds, to add to the measuring process's own.
 
@@ -13,9 +13,20 @@ import os
 import time
 
 
+def machinery():
+    """The thread and worker-process modules of the core on the path: ``core._runtime``'s, or
+    ``core.analysis``'s in a checkout from before they moved (to compare the two)."""
+    try:
+        from core._runtime import threads, workers
+    except ImportError:
+        from core.analysis import parallel as threads
+        from core.analysis import workers
+    return threads, workers
+
+
 def start(threads, voxels: int):
     """The pool the analysis will use, and the seconds it took to start (0.0, None if none)."""
-    from core.analysis import parallel, workers
+    parallel, workers = machinery()
     t = time.perf_counter()
     procs = workers.pool(parallel.resolve_threads(threads)) if voxels >= workers.MIN_VOXELS else None
     seconds = time.perf_counter() - t
@@ -27,7 +38,7 @@ def start(threads, voxels: int):
 def peak_bytes(procs) -> int:
     """The workers' peak private memory since the last call (summed: an upper bound of what
     they held at once, as each peaks at its own moment)."""
-    from core.analysis import workers
+    _, workers = machinery()
     return sum(procs.run(workers.peak_memory, [()] * procs.size)) if procs is not None else 0
 
 
@@ -85,8 +96,7 @@ class MemoryGroup:
         """Back into the parent group (the workers end first: a group with members stays)."""
         if self.path is None:
             return
-        from core.analysis import workers
-        workers.shutdown()
+        machinery()[1].shutdown()
         with open(os.path.join(self.parent, "cgroup.procs"), "w") as f:
             f.write(str(os.getpid()))
         with contextlib.suppress(OSError):

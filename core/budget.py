@@ -6,38 +6,32 @@ a grid is refused before anything large is allocated rather than failing half-wa
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
-import ctypes.util
-import importlib
 import math
-import threading
 
 import numpy as np
 
-# Peak bytes per voxel of core.analyze at its default settings (the region hierarchy, merge=0.45),
-# the grid itself not counted: measured by bench/bench_memory.py as the peak resident set over
-# the voxel count, each run in a fresh process, with 1 and 2 threads: 18.2-22.0 at resolution 256
-# on two_rooms and the three shared real scenes, 22.1 on OpenArena and 24.1 on two_rooms at 512
-# (the opening's 32-bit keys). Results kept: D, Ω, the int32 forest, region roots, the paper's
-# labels and the merged labels (made by a lookup table; their portals and region graph come from
-# the paper's, without a grid pass). Rounded up from 24.1.
+# Peak bytes per voxel of core.analyze at its default settings, the grid itself not counted:
+# the largest peak resident set over the voxel count that bench/bench_memory.py measured, rounded
+# up (docs/memory_and_threads.md, "Where the budget's constants come from", has the figures).
 CORE_BYTES_PER_VOXEL = 25
 # ... plus what does not grow with the grid: the interpreter's and NumPy's buffers, and for
-# each thread its stack and heap (measured: 2.5-5 MB a thread at resolution 128).
+# each thread its stack and heap.
 CORE_FIXED_BYTES = 8 * 2**20
 CORE_THREAD_BYTES = 4 * 2**20
-# Grids of at least this many voxels, analysed on several cores, sweep in worker processes
-# (core.analysis.workers), one fewer than the threads; each costs its interpreter, NumPy and the
-# core (measured: 40 MB resident once started). Their share of the sweeps' scratch is in the
-# bytes per voxel (it is what a second thread's was). Below it (about 203³) one process is
-# faster: every array a worker shares is fresh shared memory, whose pages cost 4-6 us each to
-# fault in on the benchmark machine, where one process reuses the pages of its heap
-# (kept_pages). Measured there: OpenArena and Sponza at 256 (6.0 and 4.5 M voxels) and
-# two_rooms at 192³ (7.1 M) ran 5-15 % slower on two processes than on one; two_rooms at 224³
-# (11.2 M) 10-25 % faster.
+# Grids of at least this many voxels (about 203³), analysed on several cores, sweep in worker
+# processes (core._runtime.workers), one fewer than the threads, each costing its interpreter,
+# NumPy and the core; below it one process is faster (a worker's arrays are fresh shared memory,
+# whose pages fault in anew). Their share of the sweeps' scratch is in the bytes per voxel.
 PROCESS_MIN_VOXELS = 1 << 23
 CORE_PROCESS_BYTES = 48 * 2**20
+
+# What one core.extract is expected to add to the peak resident set (stats["memory_mb"]), as
+# opposed to the budget's bound above: pages the analysis never writes (large solid blocks, such
+# as the sealed pockets left out by default) are never resident. Least-squares fit to 40 measured
+# runs (10 scenes at two resolutions, every empty voxel modelled and not; docs/memory_and_threads.md).
+EXPECTED_BYTES_PER_VOXEL = 18.5
+EXPECTED_BYTES_PER_EMPTY_VOXEL = 6.9
+EXPECTED_FIXED_BYTES = int(4.9 * 2**20)
 
 # Peak bytes per voxel of core.voxelize: the bool grid itself, the fill's parity grids
 # (three bool grids and a uint8 count) and core.keep_reachable's labels (uint32).
@@ -120,121 +114,17 @@ def default_analysis_max_bytes() -> int:
     return DEFAULT_MAX_BYTES if avail is None else int(avail * AVAILABLE_SHARE)
 
 
-def _glibc(name: str, argtypes):
-    """The C library's function ``name`` (returning int), or None where the C library has
-    none (macOS, Windows, musl: ``malloc_trim`` and ``mallopt`` are glibc's)."""
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        func = getattr(libc, name)
-    except (OSError, AttributeError, TypeError):
-        return None
-    func.argtypes, func.restype = argtypes, ctypes.c_int
-    return func
+def expected_bytes(voxels: int, empty: int, processes: int = 0) -> int:
+    """What an extraction of a grid of ``voxels`` voxels, ``empty`` of them empty and modelled, is
+    expected to add to the peak memory, its ``processes`` worker processes counted.
 
-
-_TRIM = _glibc("malloc_trim", [ctypes.c_size_t])
-_MALLOPT = _glibc("mallopt", [ctypes.c_int, ctypes.c_int]) if _TRIM is not None else None
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
-_KEEP_BYTES = 2**31 - 1  # blocks up to this size come from, and go back to, the heap while kept
-_GLIBC_DEFAULT = 128 * 1024  # glibc's initial thresholds for both
-_KEEP_STATE = {"depth": 0}
-
-
-def _hugepage_toggle():
-    """NumPy's switch for ``madvise(MADV_HUGEPAGE)`` on large arrays (the one the environment
-    variable NUMPY_MADVISE_HUGEPAGE sets at import), or None where this NumPy has none."""
-    for name in ("numpy._core.multiarray", "numpy.core.multiarray"):
-        try:
-            module = importlib.import_module(name)
-        except ImportError:
-            continue
-        toggle = getattr(module, "_set_madvise_hugepage", None)
-        if toggle is not None:
-            return toggle
-    return None
-
-
-_HUGEPAGES = _hugepage_toggle()
-_PAGES_LOCK = threading.Lock()
-_PAGES_STATE = {"depth": 0, "before": None}  # analyses inside small_pages; the hint before the first
-
-
-@contextlib.contextmanager
-def small_pages():
-    """Within the block, NumPy asks for no transparent huge pages for its large arrays.
-
-    On Linux with ``transparent_hugepage`` set to ``madvise`` (a common default), NumPy marks
-    every array of 4 MB or more for huge pages. On the shared benchmark machine (a virtual
-    machine) faulting them in cost more system time than small pages: 0.9-1.2 s in one 256³
-    analysis against 0.53-0.55 s, for about the same user time (docs/bench_core.md). The core
-    allocates and frees its grids stage by stage, so it turns the hint off while it runs and
-    restores it when the last of any concurrent analyses leaves. The values computed are the
-    same either way; where this NumPy has no such switch nothing changes.
+    Examples
+    --------
+    >>> round(expected_bytes(2**20, 2**20) / 2**20, 1)
+    30.3
     """
-    if _HUGEPAGES is None:
-        yield
-        return
-    def enter():
-        _PAGES_STATE["before"] = _HUGEPAGES(False)
-
-    with _outermost(_PAGES_STATE, enter, lambda: _HUGEPAGES(_PAGES_STATE["before"])):
-        yield
-
-
-@contextlib.contextmanager
-def _outermost(state: dict, enter, leave):
-    """``enter()`` as the first of nested or concurrent blocks on ``state`` enters, ``leave()``
-    as the last leaves (also after an error)."""
-    with _PAGES_LOCK:
-        if state["depth"] == 0:
-            enter()
-        state["depth"] += 1
-    try:
-        yield
-    finally:
-        with _PAGES_LOCK:
-            state["depth"] -= 1
-            if state["depth"] == 0:
-                leave()
-
-
-def release_free_memory(force: bool = False) -> None:
-    """Give the pages of freed temporaries back to the system (glibc only; elsewhere nothing).
-
-    glibc keeps freed blocks of up to 32 MB in its heaps, where the next, larger, array
-    cannot use them; between the stages of :func:`core.analyze` that kept 4-8 bytes a voxel
-    resident for nothing, which :data:`CORE_BYTES_PER_VOXEL` would otherwise have to cover.
-    Inside :func:`kept_pages` only ``force`` gives them back (the block keeps them on purpose).
-    """
-    if _TRIM is not None and (force or _KEEP_STATE["depth"] == 0):
-        _TRIM(0)
-
-
-@contextlib.contextmanager
-def kept_pages():
-    """Within the block, freed arrays stay in the process for the next ones (glibc only):
-    large arrays come from the heap instead of fresh mappings, and freed ones are not handed
-    back to the system, so that the next stage's arrays reuse pages already faulted in.
-
-    On the benchmark machine (a virtual machine) a fresh 4 KiB page costs about 4 us to
-    fault in (``bench/bench_pages.py``); a 256³ analysis faulted in 825 MB of them, a
-    quarter of its time in system calls. When the last of any concurrent blocks leaves,
-    glibc's initial thresholds (128 KiB, fixed from then on) are set again and the free
-    memory is given back. Elsewhere nothing changes.
-    """
-    if _MALLOPT is None:
-        yield
-        return
-    def thresholds(value):
-        _MALLOPT(_M_MMAP_THRESHOLD, value)
-        _MALLOPT(_M_TRIM_THRESHOLD, value)
-
-    def leave():
-        thresholds(_GLIBC_DEFAULT)
-        _TRIM(0)
-
-    with _outermost(_KEEP_STATE, lambda: thresholds(_KEEP_BYTES), leave):
-        yield
+    return int(voxels * EXPECTED_BYTES_PER_VOXEL + empty * EXPECTED_BYTES_PER_EMPTY_VOXEL + EXPECTED_FIXED_BYTES
+               + max(0, int(processes)) * CORE_PROCESS_BYTES)
 
 
 def analysis_bytes(shape, threads: int = 1, processes=None) -> int:

@@ -6,7 +6,7 @@ import queue
 
 import numpy as np
 
-from .parallel import run, slabs
+from .._runtime.threads import run, slabs
 
 _SLAB = 1 << 18
 

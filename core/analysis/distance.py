@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._runtime import shared, workers
+from .._runtime.threads import contiguous, copy_into, resolve_threads, run
 from ..voxels.grid import as_solid
-from . import shared, workers
-from .parallel import contiguous, copy_into, resolve_threads, run
-from .validate import check_border, distance_dtype
 
 # A group of half-sweeps works on its own copy of the map, so more groups cost memory:
 # at most this many run at once (each holds 2 copies of the map, for the z transpose).
@@ -16,6 +15,24 @@ MAX_GROUPS = 3
 # works on one plane, and below that handing the GIL between threads costs more than the
 # call (see core.analysis.opening._MIN_LINES). The tests lower it.
 _MIN_PLANE = 1 << 17
+
+
+BORDERS = ("empty", "solid")
+
+
+def check_border(border: str) -> str:
+    if border not in BORDERS:
+        raise ValueError(f"border must be one of {BORDERS}; got {border!r}")
+    return border
+
+
+def distance_dtype(shape) -> np.dtype:
+    """Smallest unsigned dtype that holds any distance on this grid plus headroom for +1."""
+    top = max(shape) + 2
+    for dt in (np.uint8, np.uint16, np.uint32):
+        if top <= np.iinfo(dt).max:
+            return np.dtype(dt)
+    raise ValueError(f"grid of shape {shape} is too large")
 
 
 def chessboard_distance(solid, *, border: str = "empty", threads=1) -> np.ndarray:
@@ -119,7 +136,7 @@ def _relax(dist: np.ndarray) -> np.ndarray:
 
 def _relax_parallel(dist: np.ndarray, threads: int, processes: bool = True) -> np.ndarray:
     """The six half-sweeps in groups, each group on its own copy; their minimum. The groups
-    run in worker processes (:mod:`core.analysis.workers`) where those can start, else on
+    run in worker processes (:mod:`core._runtime.workers`) where those can start, else on
     threads."""
     units = [(axis, step) for step in (1, -1) for axis in range(3) if dist.shape[axis] >= 2]
     groups = min(threads, MAX_GROUPS, len(units))

@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import shared, workers
+from .._runtime import shared, workers
+from .._runtime.threads import contiguous, copy_into, resolve_threads, run, slabs
 from .centres import centres
-from .parallel import contiguous, copy_into, resolve_threads, run, slabs
 
 # Lines per thread at least. Each NumPy call of a sweep works on one plane of a slab; below
 # about 2**17 elements it lasts a few microseconds, and handing the GIL between threads
@@ -32,7 +32,7 @@ class OpeningForest:
         Flat C-order index of the parent Ωf(x). ``forest[x] == x`` for roots
         (Ω∞(x) = D∞(x)) and for scene voxels.
     processes : int
-        Worker processes that swept beside this one (:mod:`core.analysis.workers`); 0 when
+        Worker processes that swept beside this one (:mod:`core._runtime.workers`); 0 when
         the passes ran in this process only.
     """
 
@@ -71,7 +71,7 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
     Each 1-D pass solves ``out[i] = max {r[j] : |i - j| < r[j]}``. The paper's Algorithm 2
     does this with a per-line deque; here the same maximum is found with plane sweeps of
     constant state, which vectorise over all lines at once. They rely on one property,
-    proved in the README and checked by the tests: the input of every pass is
+    proved in docs/method.md and checked by the tests: the input of every pass is
     1-Lipschitz along the swept axis (D is, and so is the result of a pass along the
     other axes). Then ball ends ``j + r[j]`` never decrease along a line, the balls
     alive at ``i`` are a contiguous run ``[lo(i), i]``, and the line splits into blocks,
@@ -87,7 +87,7 @@ def opening_forest(distance: np.ndarray, *, threads=1) -> OpeningForest:
     own parents. Each half-pass carries ``(radius, position)`` keys, so its maximum is the
     largest, then nearest, ball on that side; the two sides are merged by distance, and
     the centres are recovered through the three passes (z first, x last, so x decides
-    first). This rule splits far fewer trees than others (see the README).
+    first). This rule splits far fewer trees than others (see docs/method.md).
 
     Examples
     --------
@@ -149,9 +149,8 @@ def _key_dtype(n: int, rmax: int):
 def _plan(shape, threads: int, procs=None, rmax: int = 0):
     """The slabs of rows (one per thread, or per worker process and the caller) and the rows
     of a piece of a pass over ``shape``. With processes, each has a piece's scratch of its own,
-    so a piece is at most :data:`_PROC_SCRATCH` bytes a voxel of the grid (OpenArena at 512,
-    whose 514-voxel lines made 65,536-line pieces of 336 MB, peaked at 24.3 bytes a voxel with
-    two of them; a 256³ grid's pieces are whole slabs, as before)."""
+    so a piece is at most :data:`_PROC_SCRATCH` bytes a voxel of the grid (long lines would
+    otherwise make pieces of hundreds of MB; a 256³ grid's pieces are whole slabs)."""
     n, rows, cols = shape
     lines = _CACHE_LINES
     if procs is not None:
@@ -197,7 +196,7 @@ def _dilate_axis(rad: np.ndarray, rmax: int, threads: int = 1, scratch=None, new
     C-contiguous array of ``rad``'s shape). A key ``(radius << bits) | position`` orders
     balls by radius, then by position. Each thread takes a slab of rows (axis 1).
     ``scratch``: buffers from :func:`_scratch` (made here if None). With ``procs`` (a
-    :class:`core.analysis.workers.Pool`; ``rad`` and the arrays ``new`` makes then in
+    :class:`core._runtime.workers.Pool`; ``rad`` and the arrays ``new`` makes then in
     shared memory) the workers take a slab each and this process the first.
     """
     bits, kdt = _key_dtype(rad.shape[0], rmax)

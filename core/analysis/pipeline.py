@@ -7,17 +7,18 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..budget import check_analysis, kept_pages, release_free_memory, small_pages
+from .._runtime.chunked import lookup
+from .._runtime.memory import kept_pages, release_free_memory, small_pages
+from .._runtime.threads import resolve_threads
+from ..budget import check_analysis
 from ..voxels.grid import VoxelGrid, as_solid, border_values
-from .chunked import lookup
-from .distance import chessboard_distance
+from .distance import check_border, chessboard_distance
+from .headroom import lintel_voxels
 from .hierarchy import DEFAULT_MERGE, check_merge, cut_hierarchy, region_hierarchy
 from .labeling import forest_labeling, forest_region_roots, opening_labeling
 from .opening import opening_forest
-from .parallel import resolve_threads
 from .portals import extract_portals, merged_portals, merged_regions, region_graph
 from .result import AnalysisResult
-from .validate import check_border
 from .watershed import watershed_labels
 
 STAGES = ("distance", "opening", "labels", "portals", "hierarchy")
@@ -87,8 +88,12 @@ def analyze(grid, border: str = "empty", *, merge: float = DEFAULT_MERGE, labeli
     if not isinstance(grid, VoxelGrid):
         grid = VoxelGrid(as_solid(grid))
     else:
-        grid = grid.with_solid(as_solid(grid.solid))
-    return analyze_checked(grid, border, labeling, threads, merge)
+        solid = as_solid(grid.solid)
+        grid = grid if solid is grid.solid else grid.with_solid(solid)
+    # Every caller (core.extract, the light portals, the tests) comes through here: the allocator
+    # switches hold for all of them (core._runtime.memory).
+    with small_pages(), kept_pages():
+        return _stages(grid, border, labeling, threads, merge)
 
 
 def _leaves(labeling, fl, of, rr, solid):
@@ -99,15 +104,6 @@ def _leaves(labeling, fl, of, rr, solid):
         return watershed_labels(of.opening, rr, solid), rr
     lab = opening_labeling(of.opening)  # LΩ regions are their own roots: one opening each
     return lab, lab
-
-
-def analyze_checked(grid: VoxelGrid, border: str, labeling: str, threads: int = 1,
-                    merge: float = DEFAULT_MERGE) -> AnalysisResult:
-    """:func:`analyze` after its arguments are checked (``grid.solid`` from ``as_solid``), as
-    :func:`core.extract` and :func:`core.extract_light_portals` call it too: all of them with small pages and
-    freed arrays' pages kept for the next (:func:`core.budget.small_pages`, :func:`core.budget.kept_pages`)."""
-    with small_pages(), kept_pages():
-        return _stages(grid, border, labeling, threads, merge)
 
 
 def _stages(grid: VoxelGrid, border: str, labeling: str, threads: int, merge: float) -> AnalysisResult:
@@ -121,8 +117,7 @@ def _stages(grid: VoxelGrid, border: str, labeling: str, threads: int, merge: fl
     t = time.perf_counter()
     of = opening_forest(dist, threads=threads)
     # Even inside kept_pages: the opening's freed scratch, in pieces that the region roots'
-    # int32 grids do not fit, would stay beside them (OpenArena at 512 on one thread peaked
-    # at 24.5 bytes a voxel with it kept, 20.2 without).
+    # int32 grids do not fit, would stay beside them and raise the peak.
     release_free_memory(force=True)
     times["opening"] = time.perf_counter() - t
 
@@ -146,7 +141,8 @@ def _stages(grid: VoxelGrid, border: str, labeling: str, threads: int, merge: fl
 
     t = time.perf_counter()
     tree = region_hierarchy(leaves, of.opening, roots, portals, regions,
-                            outside=border_values(leaves) if border == "empty" else ())
+                            outside=border_values(leaves) if border == "empty" else (),
+                            lintel=lintel_voxels(grid.voxel_size))
     times["hierarchy"] = time.perf_counter() - t
     stats = {"shape": tuple(int(n) for n in solid.shape), "seconds": times, "regions": len(regions),
              "portals": len(portals), "paper_regions": len(regions), "reassigned_voxels": moved,

@@ -15,6 +15,7 @@ from scenes import scene_path
 
 import core
 from core import budget
+from core._runtime import memory
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -94,7 +95,7 @@ CHILD = textwrap.dedent("""
         for line in open("/proc/self/status"):
             if line.startswith(field + ":"):
                 return int(line.split()[1]) * 1024
-    from core.analysis import workers
+    from core._runtime import workers
     procs = None
     if {processes}:  # worker processes even for this grid, started before the peak is reset
         workers.MIN_VOXELS, workers.MAX_WORKERS = 1, {threads}
@@ -146,14 +147,14 @@ def test_docstring_examples_run():
 
 
 def test_small_pages_turns_numpys_huge_page_hint_off_inside_and_restores_it():
-    """core.analyze runs inside budget.small_pages: NumPy's madvise hint is off within the
+    """core.analyze runs inside memory.small_pages: NumPy's madvise hint is off within the
     block (even when it was on) and back as it was after, also after an error."""
-    toggle = budget._HUGEPAGES
+    toggle = memory._HUGEPAGES
     if toggle is None:
         pytest.skip("this NumPy has no _set_madvise_hugepage switch")
     before = toggle(True)
     try:
-        with pytest.raises(RuntimeError), budget.small_pages():
+        with pytest.raises(RuntimeError), memory.small_pages():
             inside = toggle(False)  # the state inside, put back unchanged
             toggle(inside)
             raise RuntimeError("stop")
@@ -166,13 +167,13 @@ def test_small_pages_turns_numpys_huge_page_hint_off_inside_and_restores_it():
 def test_small_pages_nested_restores_the_hint_when_the_last_block_leaves():
     """Two analyses at once (nested blocks, as two threads would be): the hint stays off until
     the outer block leaves, then comes back as it was before the first."""
-    toggle = budget._HUGEPAGES
+    toggle = memory._HUGEPAGES
     if toggle is None:
         pytest.skip("this NumPy has no _set_madvise_hugepage switch")
     before = toggle(True)
     try:
-        with budget.small_pages():
-            with budget.small_pages():
+        with memory.small_pages():
+            with memory.small_pages():
                 pass
             between = toggle(False)  # the state after the inner block left
             toggle(between)
@@ -187,7 +188,7 @@ KEPT_CHILD = textwrap.dedent("""
     import json, resource, sys
     sys.path.insert(0, {root!r})
     import numpy as np
-    from core import budget
+    from core._runtime import memory
 
     def faults():  # minor page faults of making, writing and freeing a fresh 64 MB array
         before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
@@ -196,27 +197,27 @@ KEPT_CHILD = textwrap.dedent("""
         return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
 
     got = {{}}
-    with budget.small_pages():  # 4 KiB pages, as inside core.analyze
+    with memory.small_pages():  # 4 KiB pages, as inside core.analyze
         faults()
         got["outside"] = faults()
-        with budget.kept_pages():
-            with budget.kept_pages():  # nested, as two analyses on threads
+        with memory.kept_pages():
+            with memory.kept_pages():  # nested, as two analyses on threads
                 faults()
                 got["kept"] = faults()
             got["kept_outer"] = faults()
-            budget.release_free_memory()
+            memory.release_free_memory()
             got["kept_released"] = faults()
-            budget.release_free_memory(force=True)
+            memory.release_free_memory(force=True)
             got["kept_forced"] = faults()
         got["after"] = faults()
     print(json.dumps(got))
 """)
 
 
-@pytest.mark.skipif(budget._MALLOPT is None or not Path("/proc/self/status").exists(),
+@pytest.mark.skipif(memory._MALLOPT is None or not Path("/proc/self/status").exists(),
                     reason="glibc on Linux only: elsewhere kept_pages changes nothing")
 def test_kept_pages_reuses_freed_arrays_pages_until_the_last_block_leaves():
-    """Inside budget.kept_pages (core.analyze runs in it) a freed 64 MB array's pages serve the
+    """Inside memory.kept_pages (core.analyze runs in it) a freed 64 MB array's pages serve the
     next array without faulting in again, also after a plain release_free_memory; a forced
     release gives them back, and once the outer block leaves every array faults its pages anew."""
     thp = Path("/sys/kernel/mm/transparent_hugepage/enabled")
@@ -230,3 +231,34 @@ def test_kept_pages_reuses_freed_arrays_pages_until_the_last_block_leaves():
         assert got[key] > 0.9 * pages, (key, got)
     for key in ("kept", "kept_outer", "kept_released"):
         assert got[key] < 0.05 * pages, (key, got)
+
+
+RISE_CHILD = textwrap.dedent("""
+    import json, sys
+    sys.path.insert(0, {root!r})
+    import core
+
+    def status(key):
+        for line in open("/proc/self/status"):
+            if line.startswith(key):
+                return int(line.split()[1]) * 1024
+
+    scene = core.scenes.sample_scene("house")
+    open("/proc/self/clear_refs", "w").write("5")  # the peak resident set starts again from here
+    before = status("VmRSS:")
+    ex = core.extract(scene.vertices, scene.triangles, core.Settings(resolution={resolution},
+                                                                     space={space!r}))
+    print(json.dumps({{"estimate": ex.stats["memory_mb"], "rise": (status("VmHWM:") - before) / 2**20}}))
+""")
+
+
+@pytest.mark.skipif(not Path("/proc/self/clear_refs").exists(), reason="Linux only: the peak is read from /proc")
+@pytest.mark.parametrize("resolution", [160, 224])
+@pytest.mark.parametrize("space", ["all", "reachable"])
+def test_the_memory_figure_is_within_a_fifth_of_the_measured_rise(resolution, space):
+    """stats["memory_mb"] is what the run costs: within 20 % of the rise of the resident set's peak,
+    with every empty voxel modelled or the sealed pockets left out (fewer pages are then touched)."""
+    out = subprocess.run([sys.executable, "-c", RISE_CHILD.format(root=str(ROOT), resolution=resolution, space=space)],
+                         capture_output=True, text=True, check=True)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert 0.8 <= got["estimate"] / got["rise"] <= 1.2, got

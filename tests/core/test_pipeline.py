@@ -7,10 +7,12 @@ import pytest
 
 import core
 
-MODULES = sorted(m.name for m in pkgutil.walk_packages(core.__path__, "core."))
+# core.render.portalpath defines a Mitsuba class: core.render.mitsuba.register() imports it once
+# a variant is set (tests/render runs its examples and the rest)
+MODULES = sorted(m.name for m in pkgutil.walk_packages(core.__path__, "core.") if m.name != "core.render.portalpath")
 WITH_EXAMPLES = ("core.analysis.distance", "core.analysis.opening", "core.analysis.labeling",
                  "core.analysis.portals", "core.analysis.pipeline", "core.voxels.voxelize", "core.voxels.mesh",
-                 "core.voxels.reachable", "core.voxels.raytrace", "core.budget", "core.io.polygons",
+                 "core.voxels.reachable", "core.rays.triangles", "core.budget", "core.io.polygons",
                  "core.scenes.synthetic")
 
 

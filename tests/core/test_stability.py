@@ -1,4 +1,4 @@
-"""Stability where the method can fail (issue 5): closed gaps, shifted / rotated scenes,
+"""Stability where the method can fail: closed gaps, shifted / rotated scenes,
 leaking meshes and the forest-connectivity rule. Each failure mode is measured, not hidden."""
 
 import math
@@ -51,7 +51,7 @@ def test_closed_door_warns_and_the_suggested_resolution_opens_it():
         assert not core.check_passage(res, s.points["back_room"], s.points["main_room"], gap_width=GAP)
     n = int(str(rec[0].message).rsplit("resolution=", 1)[1].rstrip("."))
     with pytest.raises(ValueError, match="finer grid"):
-        core.sample_rays(res, s.points["back_room"], 8, strategy="portal", target=s.points["main_room"])
+        core.sample_portal_rays(res, s.points["back_room"], 8, aim=s.points["main_room"])
     grid = core.voxelize(s.vertices, s.triangles, resolution=n, fill=True)
     res = core.analyze(grid)
     with warnings.catch_warnings():

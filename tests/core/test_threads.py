@@ -8,14 +8,14 @@ import pytest
 from same import same_result
 
 import core
+import core._runtime.threads
+import core._runtime.workers
 import core.analysis.centres
 import core.analysis.distance
 import core.analysis.labeling
 import core.analysis.opening
-import core.analysis.parallel
-import core.analysis.workers
 import core.scenes.synthetic
-from core.analysis.parallel import resolve_threads, slabs
+from core._runtime.threads import resolve_threads, slabs
 
 
 @pytest.fixture(params=["threads", "processes"])
@@ -24,15 +24,15 @@ def tiny_slabs(monkeypatch, request):
     every threaded path really runs in pieces; the sweeps on threads, or in worker
     processes (as many as asked, whatever the cores)."""
     if request.param == "processes":
-        monkeypatch.setattr(core.analysis.workers, "MIN_VOXELS", 1)
-        monkeypatch.setattr(core.analysis.workers, "MAX_WORKERS", 8)
+        monkeypatch.setattr(core._runtime.workers, "MIN_VOXELS", 1)
+        monkeypatch.setattr(core._runtime.workers, "MAX_WORKERS", 8)
     else:
-        monkeypatch.setattr(core.analysis.workers, "MIN_VOXELS", 2**62)
+        monkeypatch.setattr(core._runtime.workers, "MIN_VOXELS", 2**62)
     monkeypatch.setattr(core.analysis.opening, "_MIN_LINES", 1)
     monkeypatch.setattr(core.analysis.distance, "_MIN_PLANE", 1)
     monkeypatch.setattr(core.analysis.centres, "_SLAB", 1)
     monkeypatch.setattr(core.analysis.labeling, "_CHUNK", 3)
-    monkeypatch.setattr(core.analysis.parallel, "MIN_SLAB", 1)
+    monkeypatch.setattr(core._runtime.threads, "MIN_SLAB", 1)
 
 
 @pytest.mark.parametrize("border", ["empty", "solid"])
@@ -118,7 +118,7 @@ def test_a_bad_thread_count_is_refused_in_words(bad):
 
 
 def test_none_means_every_core():
-    assert resolve_threads(None) == core.analysis.parallel.cpu_count() >= 1
+    assert resolve_threads(None) == core._runtime.threads.cpu_count() >= 1
     assert resolve_threads(np.int64(3)) == 3
 
 
@@ -135,5 +135,5 @@ def test_slabs_cover_the_range_once():
 def test_docstring_examples_run():
     import doctest
 
-    result = doctest.testmod(core.analysis.parallel)
+    result = doctest.testmod(core._runtime.threads)
     assert result.attempted > 0 and result.failed == 0

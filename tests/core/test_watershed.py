@@ -1,4 +1,4 @@
-"""The watershed labeling (the paper's future work, issue 12): properties on random grids."""
+"""The watershed labeling (the paper's future work): properties on random grids."""
 
 import grids
 import numpy as np

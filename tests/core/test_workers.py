@@ -1,4 +1,4 @@
-"""core.analysis.workers: the sweeps in worker processes on shared memory give the one-thread
+"""core._runtime.workers: the sweeps in worker processes on shared memory give the one-thread
 result bit for bit, leave no shared memory behind, and fall back to threads when a worker
 cannot start, cannot be reached or fails."""
 
@@ -12,9 +12,10 @@ import pytest
 from same import same_result
 
 import core
-import core.analysis.workers as workers
+import core._runtime.workers as workers
 import core.scenes.synthetic
-from core.analysis import distance, opening, shared
+from core._runtime import shared
+from core.analysis import distance, opening
 
 
 @pytest.fixture
@@ -32,9 +33,23 @@ def _shm_names():
     return set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
 
 
+def _made_here(monkeypatch) -> list:
+    """The names of the shared-memory blocks this process creates from now on (other processes on
+    the machine, another test run say, make and free their own meanwhile)."""
+    from multiprocessing import shared_memory
+    made, init = [], shared_memory.SharedMemory.__init__
+
+    def spy(self, name=None, create=False, size=0, **kw):
+        init(self, name, create, size, **kw)
+        if create:
+            made.append(self.name.lstrip("/"))
+    monkeypatch.setattr(shared_memory.SharedMemory, "__init__", spy)
+    return made
+
+
 @pytest.mark.parametrize("border", ["empty", "solid"])
-def test_worker_processes_give_the_one_thread_result(procs, border):
-    before = _shm_names()
+def test_worker_processes_give_the_one_thread_result(procs, border, monkeypatch):
+    made = _made_here(monkeypatch)
     solid = core.scenes.synthetic.two_rooms(36, seed=5, height=30)
     one = core.analyze(solid, border=border, threads=1)
     for t in (2, 3, 4):
@@ -46,7 +61,7 @@ def test_worker_processes_give_the_one_thread_result(procs, border):
         assert p.tasks - tasks == min(t, distance.MAX_GROUPS) - 1 + (t - 1) * 5
     assert len(one.portals) > 0
     assert not shared._ARRAYS
-    assert _shm_names() <= before  # no shared memory left behind
+    assert made and not set(made) & _shm_names()  # blocks were made, and none is left behind
 
 
 def test_the_forest_and_the_maps_outlive_the_shared_memory_names(procs):
@@ -150,6 +165,20 @@ def test_warm_starts_the_workers_without_waiting_and_extract_uses_them(procs):
     ex = core.extract(scene.vertices, scene.triangles, core.Settings(resolution=40, threads=2))
     assert ex.stats["processes"] == 1 and ex.stats["threads"] == 2
     assert workers._POOL["pool"] is started  # the same processes, not new ones
+
+
+def test_extract_starts_no_process_for_a_fitted_grid_below_the_threshold(procs, monkeypatch):
+    """The processes are warmed by the grid the scene fits in, not by resolution**3: a flat scene at
+    a resolution whose cube is over the threshold, whose grid is under it, starts none."""
+    workers.shutdown()
+    scene = core.scenes.sample_scene("ajar_door")  # 7.2 x 11.8 x 2.8 m: the grid is far from a cube
+    settings = core.Settings(resolution=60, threads=2)
+    monkeypatch.setattr(workers, "MIN_VOXELS", 60 ** 3 - 1)  # resolution**3 would start them
+    ex = core.extract(scene.vertices, scene.triangles, settings)
+    assert ex.stats["voxels"] < workers.MIN_VOXELS and ex.stats["processes"] == 0
+    assert workers._POOL["pool"] is None  # none started, none waiting
+    monkeypatch.setattr(workers, "MIN_VOXELS", ex.stats["voxels"])  # the fitted grid at the threshold: used
+    assert core.extract(scene.vertices, scene.triangles, settings).stats["processes"] == 1
 
 
 def test_small_scratch_pieces_in_the_workers_give_the_same_result(procs, monkeypatch):

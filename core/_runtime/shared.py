@@ -1,4 +1,4 @@
-"""Arrays in shared memory, for the worker processes of :mod:`core.analysis.workers`.
+"""Arrays in shared memory, for the worker processes of :mod:`core._runtime.workers`.
 
 An array made by :func:`arena`'s ``new`` lives in a named shared-memory block, so that a
 worker can map the same bytes; it is passed to a worker by name (:func:`spec`) and mapped
@@ -64,7 +64,7 @@ def spec(a):
     for name, (_, start, nbytes) in list(_ARRAYS.items()):  # a snapshot: another analysis may add one
         if start <= ptr < start + max(1, nbytes):
             return ("shared", name, ptr - start, a.shape, a.strides, a.dtype.str)
-    raise ValueError("an array passed to a worker must be in shared memory (core.analysis.shared.arena)")
+    raise ValueError("an array passed to a worker must be in shared memory (core._runtime.shared.arena)")
 
 
 def attach(a, attached):

@@ -32,9 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..budget import PROCESS_MIN_VOXELS, release_free_memory
+from ..budget import PROCESS_MIN_VOXELS
 from . import shared
-from .parallel import cpu_count
+from .memory import release_free_memory
+from .threads import cpu_count
 
 # Grids smaller than this (about 203³) run on threads: there one process is faster than two
 # (core.budget.PROCESS_MIN_VOXELS says why). The tests lower it.
@@ -44,7 +45,7 @@ STARTUP_SECONDS = 60.0  # a worker that has not imported NumPy and the core by t
 _PACKAGE = __name__.rsplit(".", 2)[0]  # "core", or the name Blender gives it ("bl_ext....core")
 _ROOT = str(Path(__file__).resolve().parents[2])  # the folder that holds core/
 _BOOT = ("import pickle, sys; sys.path[:0] = pickle.load(sys.stdin.buffer); "
-         "from core.analysis.workers import serve; serve()")
+         "from core._runtime.workers import serve; serve()")
 
 
 class WorkerError(RuntimeError):
@@ -96,7 +97,7 @@ class Pool:
         """Run ``func(*args)`` in the workers, one ``args`` of ``calls`` each (at most
         :attr:`size`), while ``local()`` runs here; their results once all are done.
 
-        Array arguments must be arrays of :func:`core.analysis.shared.arena` or views of them; they are passed by
+        Array arguments must be arrays of :func:`core._runtime.shared.arena` or views of them; they are passed by
         name. ``func`` must be a function of the core, at module level. A worker's exception
         is raised here as a :class:`WorkerError` with its traceback text.
         """
