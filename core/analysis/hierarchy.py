@@ -32,15 +32,28 @@ The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
    root opening and the largest passage radius of its parts). The step's level is
    ``1 - p / max(rA, rB)``: 0 for a cut through the middle of a room, close to 1 for a door.
 
+5. *Section ratio* (:mod:`core.analysis.constriction`): a step of step 4 is raised to
+   ``1 - portal faces / min(section A, section B)`` where that is higher, a node's section
+   being its volume over its extent along the portal's axis: the open share of the wall
+   between the two spaces, which sees an arch under a low ceiling or an arcade that the
+   ball ratio does not.
+6. *Headroom and lintels* (:mod:`core.analysis.headroom`): a passage step between nodes whose
+   median column heights differ by 1.5 times or more is raised to ``1 - lower / higher`` (an
+   aisle beside a nave), and one through an opening whose top lies 0.2 m or more below both
+   nodes' median ceilings (a lintel) to 0.75.
+
 ``cut_hierarchy(tree, merge=t)`` applies every step of level below t (so ``merge=0`` is the
 paper's regions, and any positive value applies steps 2 and 3). In world terms, two regions
 merge when the biggest ball that passes between them is more than ``1 - t`` times as wide as
-the biggest ball that fits in the larger one. At the default 0.45 (more than 55 %), in rooms
+the biggest ball that fits in the larger one *and* the opening covers more than ``1 - t`` of
+the smaller one's mean cross-section (at 0.45: 55 % of the wall between them; an arch 2 m
+wide and 2.2 m high between rooms 6 m wide and 3 m high, 24 %, stays a boundary). At the
+default 0.45 (more than 55 %), in rooms
 2.4-2.6 m high (ball radius 1.2-1.3 m): a door 0.9 m wide (radius 0.45 m, 35 %) and an
 archway 1.2 m wide (0.6 m, 46 %) stay boundaries, as does the 0.5 m space under a table
 (0.25 m, 20 %); a hall narrowing from 2.6 m to 1.6 m beside a stair (62 %) and a room cut
-through its middle (about 100 %) merge. The larger root opening can only grow as nodes merge,
-so the levels never decrease along the tree and every cut is a partition by one threshold.
+through its middle (about 100 %) merge. A step is never below the steps under it (step 5
+raises it to them where needed), so every cut is a partition by one threshold.
 """
 
 from __future__ import annotations
@@ -49,6 +62,10 @@ import heapq
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from ..voxels.grid import face_voxels
+from .constriction import in_level_order, leaf_boxes, section_levels
+from .headroom import headroom_levels
 
 #: Regions under this share of the empty volume of their 6-connected space are slivers.
 SLIVER_SHARE = 2e-3
@@ -87,16 +104,6 @@ class RegionHierarchy:
         return self.leaves + 1 + np.arange(len(self.left), dtype=np.int64)
 
 
-def _face_voxels(shape, faces):
-    """Flat C-order indices of the two voxels on each side of each face row (i, j, k, axis)."""
-    strides = np.array([shape[1] * shape[2], shape[2], 1], np.int64)
-    lo = faces[:, 0].astype(np.int64)  # column by column: an integer matmul is 2x slower
-    lo *= strides[0]
-    lo += faces[:, 1].astype(np.int64) * strides[1]
-    lo += faces[:, 2]
-    return lo, lo + strides[faces[:, 3]]
-
-
 def passage_radius(labels: np.ndarray, opening: np.ndarray, portal) -> int:
     """The passage radius of a portal: the largest Ω found on both sides of one of its faces.
 
@@ -121,7 +128,7 @@ def passage_radius(labels: np.ndarray, opening: np.ndarray, portal) -> int:
     faces = np.asarray(getattr(portal, "faces", portal))
     if faces.size == 0:
         return 0
-    lo, hi = _face_voxels(np.shape(labels), faces)
+    lo, hi = face_voxels(np.shape(labels), faces)
     om = np.asarray(opening).reshape(-1)
     return int(np.minimum(om[lo], om[hi]).max())
 
@@ -279,7 +286,7 @@ def _merge_by_passage(tree):
 
 
 def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.ndarray,
-                     portals, regions, outside=()) -> RegionHierarchy:
+                     portals, regions, outside=(), section: bool = True, lintel=None) -> RegionHierarchy:
     """Build the merge tree over the regions of a labeling (see the module notes for the rule).
 
     Parameters
@@ -292,6 +299,9 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     regions : tuple of :class:`core.Region` of ``labels`` (``core.region_graph``).
     outside : labels of the regions that are the world around the scene (step 0), e.g. those
         holding a voxel of the grid's border when nothing outside it is scene.
+    section : apply step 5, the section ratio (False: the ball ratio alone, for comparison).
+    lintel : apply step 6, headroom and lintels (:mod:`core.analysis.headroom`), with a lintel
+        this many voxels deep (None: not applied).
 
     Returns
     -------
@@ -326,10 +336,15 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     _merge_shallow(tree)
     _merge_by_passage(tree)
     steps = np.array(tree.steps, dtype=float).reshape(-1, 3)
-    return RegionHierarchy(leaves=n, left=steps[:, 0].astype(np.int64),
-                           right=steps[:, 1].astype(np.int64), level=steps[:, 2],
-                           root_opening=np.array(tree.r, np.int64),
-                           voxel_count=np.array(tree.vol, np.int64))
+    left, right = steps[:, 0].astype(np.int64), steps[:, 1].astype(np.int64)
+    vol = np.array(tree.vol, np.int64)
+    level = steps[:, 2]
+    if section:  # step 5
+        level = section_levels(left, right, level, vol, leaf_boxes(labels, n), portals)
+    if lintel is not None:  # step 6
+        level = headroom_levels(left, right, level, vol, labels, portals, lintel)
+    left, right, level, r, vol = in_level_order(n, left, right, level, np.array(tree.r, np.int64), vol)
+    return RegionHierarchy(leaves=n, left=left, right=right, level=level, root_opening=r, voxel_count=vol)
 
 
 def check_merge(merge) -> float:
@@ -362,13 +377,14 @@ def cut_hierarchy(hierarchy: RegionHierarchy, merge: float) -> np.ndarray:
     n = hierarchy.leaves
     top = np.arange(n + 1 + len(hierarchy.left))
     use = hierarchy.level < merge if merge < 1.0 else np.ones(len(hierarchy.left), bool)
-    for s in np.flatnonzero(use):  # steps are in order: children exist before parents
-        c = n + 1 + s
-        top[hierarchy.left[s]] = c
-        top[hierarchy.right[s]] = c
-    for node in range(len(top) - 1, 0, -1):  # parents have larger ids: resolve top-down
-        if top[node] != node:
-            top[node] = top[top[node]]
+    steps = np.flatnonzero(use)
+    top[hierarchy.left[steps]] = n + 1 + steps  # each node is a child of at most one step
+    top[hierarchy.right[steps]] = n + 1 + steps
+    while True:  # pointer jumping to each node's topmost applied ancestor
+        up = top[top]
+        if np.array_equal(up, top):
+            break
+        top = up
     leaf_top = top[: n + 1]
     _, first = np.unique(leaf_top[1:], return_index=True)
     order = np.argsort(first)  # number merged regions by their smallest leaf

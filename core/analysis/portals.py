@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .chunked import bincount, max_on_roots
-from .hierarchy import _face_voxels
+from .._runtime.chunked import bincount, max_on_roots
+from ..voxels.grid import face_voxels
 
 
 @dataclass(frozen=True)
@@ -132,7 +132,7 @@ def merged_portals(portals, mapping: np.ndarray, labels: np.ndarray, opening: np
     faces = np.concatenate([portals[i].faces for i in kept])
     faces = faces[np.lexsort((faces[:, 2], faces[:, 1], faces[:, 0], faces[:, 3]))]  # extract_portals' order
     flat = np.asarray(labels).reshape(-1)
-    lo, hi = _face_voxels(np.shape(labels), faces)
+    lo, hi = face_voxels(np.shape(labels), faces)
     a, b = mapping[flat[lo]].astype(np.int64), mapping[flat[hi]].astype(np.int64)
     top = int(mapping.max()) + 1
     columns = [faces, *_key_sign(a, b, top)]
@@ -226,7 +226,7 @@ def _portals(columns, top, shape, opening, origin, voxel_size) -> tuple:
         om = np.asarray(opening).reshape(-1)
         both = np.empty(len(faces), om.dtype)
         for lo in range(0, len(faces), _RADIUS_CHUNK):
-            a, b = _face_voxels(shape, faces[lo:lo + _RADIUS_CHUNK])
+            a, b = face_voxels(shape, faces[lo:lo + _RADIUS_CHUNK])
             np.minimum(om[a], om[b], out=both[lo:lo + _RADIUS_CHUNK])
         radii = np.maximum.reduceat(both, starts).tolist()
     else:

@@ -2,6 +2,8 @@
 
 - :func:`keep_reachable` makes scene every empty voxel no seed (camera, lights, cursor) reaches
   through faces of empty voxels: the outside of a closed building and sealed cavities cost nothing.
+- :func:`keep_space` keeps the one space that counts (the camera's and the lights', else the
+  largest): the air sealed inside columns, thick walls and closed boxes is left out and counted.
 - :func:`leak_report` says how much empty space is joined to the grid's border (open or
   leaking, non-watertight meshes) and which named inside points leak.
 """
@@ -61,6 +63,78 @@ def keep_reachable(solid, seeds) -> np.ndarray:
     labels = cc3d.connected_components(~solid, connectivity=6)
     keep = np.unique(labels[tuple(free.T)])
     return ~np.isin(labels, keep)
+
+
+def connected_spaces(solid, border: str = "empty") -> np.ndarray:
+    """The 6-connected empty spaces of a grid, labelled 1..n (0 on the scene); with
+    ``border="empty"`` every space touching the grid's border is one: the outside, joined
+    beyond the grid, however the border cuts it into slabs."""
+    labels = cc3d.connected_components(~as_solid(solid), connectivity=6, out_dtype=np.uint32).astype(np.int64)
+    out = border_values(labels) if border == "empty" else ()
+    if len(out) > 1:
+        table = np.arange(int(labels.max()) + 1)
+        table[out] = out[0]
+        labels = table[labels]
+    return labels
+
+
+#: An enclosed space holding this share of the empty volume counts before a larger outside.
+INSIDE_SHARE = 0.1
+
+
+def _largest(labels, size, border):
+    """The label of the space that counts without seeds (see :func:`keep_space`)."""
+    out = border_values(labels) if border == "empty" else ()
+    if len(out):
+        inside = size.copy()
+        inside[out] = 0
+        if inside.max() >= INSIDE_SHARE * size.sum():
+            return int(inside.argmax())
+    return int(size.argmax())
+
+
+def keep_space(solid, seeds=None, border: str = "empty"):
+    """Keep the empty space that counts; make the rest scene and count it as sealed.
+
+    Parameters
+    ----------
+    solid : (nx, ny, nz) bool array, True = scene.
+    seeds : (k, 3) int voxel indices or None. The spaces holding an empty seed (the camera,
+        the lights) count; None: the largest space counts, but the outside only when no
+        enclosed space holds :data:`INSIDE_SHARE` of the empty volume (a closed level in the
+        void around it, a closed building in its padding: the inside counts).
+    border : {"empty", "solid"}: with "empty", the air the grid's border cuts off around the
+        scene is one space, the outside (:func:`connected_spaces`).
+
+    Returns
+    -------
+    (solid, sealed_voxels, sealed_spaces): the new grid, and the empty voxels and the spaces
+    made scene (air sealed inside columns, thick walls, closed boxes).
+
+    Raises
+    ------
+    ValueError as :func:`keep_reachable` for seeds outside the grid or all inside the scene.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = np.ones((7, 3, 3), bool); s[1:4, 1, 1] = False; s[5, 1, 1] = False  # 3 + 1 sealed
+    >>> kept, voxels, spaces = keep_space(s)
+    >>> int((~kept).sum()), voxels, spaces
+    (3, 1, 1)
+    """
+    solid = as_solid(solid)
+    labels = connected_spaces(solid, border)
+    size = np.bincount(labels.reshape(-1))
+    size[0] = 0
+    if seeds is not None:
+        reached = keep_reachable(solid, seeds)  # checks the seeds, with the user's messages
+        keep = np.unique(labels[~reached])
+    else:
+        keep = np.array([_largest(labels, size, border)] if size.any() else [], np.int64)
+    kept = np.isin(labels, keep) & (labels > 0)
+    spaces = int((size > 0).sum()) - len(np.setdiff1d(keep, [0]))
+    return ~kept, int(size.sum() - size[keep].sum()), spaces
 
 
 def leak_report(grid, points=None) -> dict:

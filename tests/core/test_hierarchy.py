@@ -1,4 +1,4 @@
-"""The region hierarchy (issue 12): passage radius against a brute-force oracle, the merge rule on
+"""The region hierarchy: passage radius against a brute-force oracle, the merge rule on
 hand-made grids, merge=0 is the paper, merged regions are connected, stability on a sample."""
 
 import doctest

@@ -117,7 +117,7 @@ def test_portals_scanned_by_thin_slabs_are_the_same(monkeypatch):
 
 
 def test_lookup_is_fancy_indexing():
-    from core.analysis import chunked
+    from core._runtime import chunked
 
     rng = np.random.default_rng(9)
     for shape in ((1, 1, 1), (3, 4, 5), (70, 80, 90)):
