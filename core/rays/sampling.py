@@ -1,13 +1,14 @@
 """Ray sampling from a point of empty space: locally, or through opening portals (Section 4).
 
-Two strategies, each returning rays with their solid-angle pdf so a renderer could use them:
+Two functions, each returning rays with their solid-angle pdf so a renderer could use them:
 
-- ``"local"``: uniform directions on the sphere (a point in empty space), or cosine-weighted /
-  uniform on the hemisphere of a surface point when ``normal`` is given.
-- ``"portal"``: pick a portal of the origin's region with probability proportional to its area
-  (or to its approximate solid angle seen from the origin), a uniform point on it, and the ray
-  from the origin through that point (the paper's Figs. 6-9). ``visibility=True`` keeps only
-  portal faces whose centre is visible from the origin (the paper's concave-region limitation).
+- :func:`sample_local_rays`: uniform directions on the sphere (a point in empty space), or
+  cosine-weighted / uniform on the hemisphere of a surface point when ``normal`` is given.
+- :func:`sample_portal_rays`: pick a portal of the origin's region with probability
+  proportional to its area (or to its approximate solid angle seen from the origin), a uniform
+  point on it, and the ray from the origin through that point (the paper's Figs. 6-9). By
+  default only the parts of the portal faces that the origin sees through are sampled (the
+  paper's concave-region limitation, :class:`Through`).
 
 Everything is in world units, in the frame of the analysed grid (``result.grid``).
 """
@@ -19,9 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .outcomes import voxel_visible
 from .pdf import square_pdf
 from .routes import geometric_route_portals, portal_faces_world, portals_of, route_portals
-from .tracing import voxel_visible
 from .visibility import through_squares, visible_faces
 
 STRATEGIES = ("local", "portal")
@@ -64,6 +65,54 @@ class Rays:
         return int(self.origins.shape[0])
 
 
+@dataclass(frozen=True)
+class Route:
+    """Aim portal rays along the region graph's shortest routes to a world point.
+
+    Attributes
+    ----------
+    target : (3,) world point in another region than the origin's.
+    hop : int, aim at the portals of the ``hop``-th step of the shortest routes (1 = the origin
+        region's own portals; 2 = the far side of the first region on the way, which for a
+        narrow passage region is the passage's exit).
+    by : {"length", "portals"}, shortest by world length (origin -> portal centroids -> target;
+        every first portal within 15% of the shortest is kept), or by the number of portals
+        crossed (every first hop of a fewest-portals route).
+    """
+
+    target: np.ndarray = field(repr=False)
+    hop: int = 1
+    by: str = "length"
+
+    def __post_init__(self):
+        if self.by not in ROUTES:
+            raise ValueError(f"Route.by must be one of {ROUTES}; got {self.by!r}")
+
+
+@dataclass(frozen=True)
+class Through:
+    """Options of ``visibility="through"``: sample the parts of the portal faces whose centre ray
+    from the origin stays clear ``beyond`` passage diameters past them (else a half, a quarter
+    of that), split into ``subdivide``-squared squares on the edge of what is kept
+    (:func:`core.rays.visibility.through_squares`).
+
+    Attributes
+    ----------
+    subdivide : int >= 1, squares per face side.
+    beyond : float >= 0, the clearance past a face in diameters of its portal's passage.
+    """
+
+    subdivide: int = 4
+    beyond: float = 2.0
+
+    def __post_init__(self):
+        k = self.subdivide
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise ValueError(f"subdivide must be a whole number of squares per face side, 1 or more; got {k!r}")
+        if not np.isfinite(self.beyond) or self.beyond < 0:
+            raise ValueError(f"beyond must be a length of 0 or more passage diameters; got {self.beyond!r}")
+
+
 def _sphere(rng, n):
     z = rng.uniform(-1.0, 1.0, n)
     phi = rng.uniform(0.0, 2 * np.pi, n)
@@ -101,47 +150,68 @@ def _local(rng, n, normal, hemisphere):
     return local @ np.stack([t, b, nrm]), pdf
 
 
-def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
-                visibility=False, seed=None, *, weight="area", normal=None, hemisphere="cosine",
-                scene=None, hop=1, route_by="length", subdivide=4, beyond=2.0) -> Rays:
-    """Sample ``n`` rays from a world point, locally or through opening portals.
+def sample_local_rays(result, origin, n, *, normal=None, hemisphere="cosine", seed=None) -> Rays:
+    """Sample ``n`` rays from a world point in directions that ignore the portals.
 
     Parameters
     ----------
     result : :class:`core.AnalysisResult` (it knows its grid and the grid's frame in the world).
+    origin : (3,) world point in empty space, or on a surface when ``normal`` is given.
+    n : int, number of rays.
+    normal : (3,) or None
+        None: uniform directions on the sphere. Else the hemisphere around ``normal`` (a surface
+        point: its region is found just off the surface).
+    hemisphere : {"cosine", "uniform"}, with ``normal``.
+    seed : int, numpy Generator or None.
+
+    Returns
+    -------
+    Rays
+        ``strategy="local"``, ``portal`` -1, ``points`` NaN, ``visible`` True.
+
+    Examples
+    --------
+    >>> import core
+    >>> solid = np.ones((5, 5, 5), bool); solid[1:4, 1:4, 1:4] = False
+    >>> rays = sample_local_rays(core.analyze(solid), [2.5, 2.5, 2.5], 3, seed=0)
+    >>> rays.directions.shape, bool(np.allclose(rays.pdf, 1 / (4 * np.pi)))
+    ((3, 3), True)
+    """
+    n = _check_count(n)
+    if hemisphere not in HEMISPHERES:
+        raise ValueError(f"hemisphere must be one of {HEMISPHERES}; got {hemisphere!r}")
+    rng = np.random.default_rng(seed)
+    o = np.asarray(origin, np.float64).reshape(-1)
+    region = _origin_region(result, o, normal)
+    d, pdf = _local(rng, n, normal, hemisphere)
+    return Rays(np.broadcast_to(o, (n, 3)).copy(), d, pdf, np.full(n, -1, np.int64),
+                np.full((n, 3), np.nan), region, "local", np.ones(n, bool))
+
+
+def sample_portal_rays(result, origin, n, *, aim=None, visibility="through", scene=None, weight="area",
+                       seed=None) -> Rays:
+    """Sample ``n`` rays from a world point through the opening portals of its region.
+
+    Parameters
+    ----------
+    result : :class:`core.AnalysisResult`.
     origin : (3,) world point in empty space.
     n : int, number of rays.
-    strategy : {"local", "portal"}
-    portal : int or None
-        Portal strategy: aim every ray through ``result.portals[portal]`` (the paper's Fig. 8).
-    target : (3,) world point or None
-        Portal strategy: aim through the origin region's portals that begin a shortest route
-        to the target's region in the region graph, area-weighted (see ``route_by``). With
-        neither ``portal`` nor ``target``, all the origin region's portals are used,
-        area-weighted (Fig. 7).
-    visibility : bool, "auto" or "through"
-        Portal strategy: sample only portal faces whose centre is visible from the origin
-        (through empty voxels, or against ``scene`` triangles); ``True`` refuses where none is,
-        ``"auto"`` then samples them all (and warns, below). ``"through"``: the parts of the
-        faces whose centre ray stays clear ``beyond`` passage diameters past them (else a half,
-        a quarter of that), split into ``subdivide``-squared squares on the edge of what is
-        kept (:func:`core.rays.visibility.through_squares`); where none, as ``"auto"``.
-    seed : int, numpy Generator or None.
+    aim : None, int, (3,) world point or :class:`Route`
+        None: all the origin region's portals (the paper's Fig. 7). An int: every ray through
+        ``result.portals[aim]`` (Fig. 8). A world point, or a :class:`Route` to one: the origin
+        region's portals that begin a shortest route to the point's region in the region graph.
+    visibility : "through" (the default), :class:`Through`, "auto", True or False
+        Which parts of the chosen portal faces are sampled. ``"through"`` (``Through()``): the
+        parts whose centre ray stays clear some way past the face (:class:`Through`); where no
+        part does, as ``"auto"``. ``"auto"``: the faces whose centre is visible from the origin,
+        else all. ``True``: those faces, and a ValueError where none is. ``False``: all faces.
+    scene : :class:`core.RayScene` or None
+        Exact visibility tests against the triangles; None walks the empty voxels (conservative).
     weight : {"area", "solid_angle"}
         How a portal is chosen: by area, or by its approximate solid angle from the origin
         (sum over faces of area * |cos| / r^2). The point on it is always uniform by area.
-    normal : (3,) or None
-        Local strategy from a surface point: sample the hemisphere around ``normal``.
-    hemisphere : {"cosine", "uniform"}, with ``normal``.
-    scene : :class:`core.RayScene` or None, exact visibility tests for ``visibility``.
-    hop : int, with ``target``: aim at the portals of the ``hop``-th step of the shortest routes
-        (1 = the origin region's own portals, the default; 2 = the far side of the first
-        region on the way, which for a narrow passage region is the passage's exit).
-    route_by : {"length", "portals"}, with ``target``: shortest by world length (origin ->
-        portal centroids -> target; every first portal within 15% of the shortest is kept), or by
-        the number of portals crossed (every first hop of a fewest-portals route).
-    subdivide, beyond : with ``visibility="through"``: squares per face side (int >= 1), and the
-        clearance past a face in diameters of its portal's passage (float >= 0).
+    seed : int, numpy Generator or None.
 
     Returns
     -------
@@ -157,22 +227,19 @@ def sample_rays(result, origin, n, strategy="local", portal=None, target=None,
     Portal pdf: a face f of the chosen portals has probability P(portal) / faces(portal); a
     uniform point y on it has area density P / A(portal), and a direction's solid-angle density
     is the sum, over every sampled face the ray crosses, of P / A * r^2 / |cos theta|. With
-    ``visibility="through"`` the same holds with the kept squares for faces.
+    ``"through"`` the same holds with the kept squares for faces.
     """
-    n = _check_options(n, strategy, weight, route_by, hemisphere, visibility, subdivide, beyond)
+    n = _check_count(n)
+    portal, route = _aim(aim)
+    through = _check_visibility(visibility, weight)
     rng = np.random.default_rng(seed)
     o = np.asarray(origin, np.float64).reshape(-1)
-    region = _origin_region(result, o, normal)
-    if strategy == "local":
-        if portal is not None or target is not None or visibility:
-            raise ValueError("portal=, target= and visibility= apply to strategy='portal' only")
-        d, pdf = _local(rng, n, normal, hemisphere)
-        return Rays(np.broadcast_to(o, (n, 3)).copy(), d, pdf, np.full(n, -1, np.int64),
-                    np.full((n, 3), np.nan), region, strategy, np.ones(n, bool))
-    faces = _portal_faces(result, choose_portals(result, o, region, portal, target, hop, route_by))
-    if visibility == "through":
-        for b in (beyond, beyond / 2, beyond / 4):  # a short room beyond the passage: ask less
-            squares = through_squares(result, o, faces, scene, int(subdivide), float(b))
+    region = result.region_at(o)
+    target, hop, by = (None, 1, "length") if route is None else (route.target, route.hop, route.by)
+    faces = _portal_faces(result, choose_portals(result, o, region, portal, target, hop, by))
+    if through is not None:
+        for b in (through.beyond, through.beyond / 2, through.beyond / 4):  # a short room beyond: ask less
+            squares = through_squares(result, o, faces, scene, int(through.subdivide), float(b))
             if len(squares[0]):
                 faces, visibility = squares, False  # every kept square is sampled
                 break
@@ -188,25 +255,39 @@ def _origin_region(result, o, normal):
     return result.region_at(o)
 
 
-def _check_visibility(visibility, subdivide, beyond):
-    if visibility not in (False, True, "auto", "through"):
-        raise ValueError(f"visibility must be False, True, 'auto' or 'through'; got {visibility!r}")
-    if isinstance(subdivide, bool) or not isinstance(subdivide, (int, np.integer)) or subdivide < 1:
-        raise ValueError(f"subdivide must be a whole number of squares per face side, 1 or more; got {subdivide!r}")
-    if not np.isfinite(beyond) or beyond < 0:
-        raise ValueError(f"beyond must be a length of 0 or more passage diameters; got {beyond!r}")
-
-
-def _check_options(n, strategy, weight, route_by, hemisphere, visibility, subdivide, beyond):
-    """The number of rays as an int, or a clear ValueError for any bad option."""
-    for name, value, allowed in (("strategy", strategy, STRATEGIES), ("weight", weight, WEIGHTS),
-                                 ("route_by", route_by, ROUTES), ("hemisphere", hemisphere, HEMISPHERES)):
-        if value not in allowed:
-            raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
-    _check_visibility(visibility, subdivide, beyond)
+def _check_count(n):
+    """The number of rays as an int, or a clear ValueError."""
     if int(n) < 0:
         raise ValueError(f"n must be a non-negative number of rays; got {n}")
     return int(n)
+
+
+def _aim(aim):
+    """(portal index or None, :class:`Route` or None) from ``aim``."""
+    if aim is None or isinstance(aim, Route):
+        return None, aim
+    if isinstance(aim, (int, np.integer)) and not isinstance(aim, (bool, np.bool_)):
+        return int(aim), None
+    try:
+        point = np.asarray(aim, np.float64)
+    except (TypeError, ValueError):
+        point = None
+    if point is None or point.shape != (3,):
+        raise ValueError(f"aim must be None, a portal index, a world point (x, y, z) or a core.Route; got {aim!r}")
+    return None, Route(point)
+
+
+def _check_visibility(visibility, weight):
+    """The :class:`Through` options of ``visibility`` (None for the other modes), or a ValueError."""
+    if weight not in WEIGHTS:
+        raise ValueError(f"weight must be one of {WEIGHTS}; got {weight!r}")
+    if isinstance(visibility, Through):
+        return visibility
+    if isinstance(visibility, str) and visibility == "through":
+        return Through()
+    if visibility not in (False, True, "auto"):
+        raise ValueError(f"visibility must be False, True, 'auto', 'through' or a core.Through; got {visibility!r}")
+    return None
 
 
 def choose_portals(result, origin, region, portal=None, target=None, hop=1, route_by="length") -> np.ndarray:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tracing import voxel_visible
+from .outcomes import voxel_visible
 
 _OTHERS = np.array([[1, 2], [0, 2], [0, 1]])
 

@@ -9,7 +9,7 @@ voxels, so the grid and the geometry agree exactly.
 import numpy as np
 import oracles
 import pytest
-from test_sampling import centre, rooms, voxel_mesh
+from test_sampling import centre, concave_l, rooms, voxel_mesh
 
 import core
 from core.rays import pdf, sampling, visibility
@@ -30,7 +30,7 @@ def thick_door():
 
 
 def _kept(res, o, scene, **kw):
-    """The squares the 'through' sampler keeps and their probabilities, as sample_rays builds them."""
+    """The squares the 'through' sampler keeps and their probabilities, as sample_portal_rays builds them."""
     region = res.region_at(o)
     faces = sampling._portal_faces(res, sampling.choose_portals(res, o, region))
     c, a, area, owner = visibility.through_squares(res, o, faces, scene, **kw)
@@ -75,14 +75,13 @@ def test_through_keeps_the_part_of_the_door_seen_through(thick_door):
     c, a, side, prob, faces = _kept(res, o, scene, k=4, beyond=1.0)
     kept_area, total = (side ** 2).sum(), faces[2].sum()
     assert 0 < kept_area < 0.9 * total                               # a part, not all, nor none
-    rays = core.sample_rays(res, o, 400, strategy="portal", visibility="through", scene=scene,
-                            subdivide=4, beyond=1.0, seed=1)
-    auto = core.sample_rays(res, o, 400, strategy="portal", visibility="auto", scene=scene, seed=1)
+    rays = core.sample_portal_rays(res, o, 400, visibility=core.Through(subdivide=4, beyond=1.0), scene=scene, seed=1)
+    auto = core.sample_portal_rays(res, o, 400, visibility="auto", scene=scene, seed=1)
     through_out, auto_out = (core.trace_outcomes(res, scene, r) for r in (rays, auto))
     far = res.region_at(centre(g, 18, 4, 4))
     assert through_out.reach_rate(far) > max(0.9, auto_out.reach_rate(far) + 0.2)
-    voxels = core.sample_rays(res, o, 400, strategy="portal", visibility="through", subdivide=4,
-                              beyond=1.0, seed=1)                # no triangles: the voxel walk
+    voxels = core.sample_portal_rays(res, o, 400, visibility=core.Through(subdivide=4, beyond=1.0),
+                                     seed=1)                     # no triangles: the voxel walk
     assert core.trace_outcomes(res, scene, voxels).reach_rate(far) > 0.9
 
 
@@ -94,8 +93,8 @@ def test_through_pdf_integrates_to_one_over_the_sphere(thick_door, subdivide):
     u = sampling._sphere(np.random.default_rng(2), 400000)
     integral = 4 * np.pi * pdf.square_pdf(o, u, g.origin, c, a, side, prob).mean()
     assert integral == pytest.approx(1.0, rel=0.04)
-    rays = core.sample_rays(res, o, 20000, strategy="portal", visibility="through", scene=scene,
-                            subdivide=subdivide, beyond=1.0, seed=3)
+    rays = core.sample_portal_rays(res, o, 20000, visibility=core.Through(subdivide=subdivide, beyond=1.0),
+                                   scene=scene, seed=3)
     # E[1/pdf] over the sampled rays = the solid angle of the kept squares, measured by sphere rays
     hit = oracles.square_pdf(o, u, c, a, side, np.ones(len(c))) > 0
     assert np.mean(1 / rays.pdf) == pytest.approx(4 * np.pi * hit.mean(), rel=0.04)
@@ -106,8 +105,8 @@ def test_through_pdf_agrees_with_a_histogram_of_the_directions(thick_door):
     o = centre(g, 3, 2, 7) + 0.05
     c, a, side, prob, _ = _kept(res, o, scene, k=4, beyond=1.0)
     n = 40000
-    rays = core.sample_rays(res, o, n, strategy="portal", visibility="through", scene=scene,
-                            subdivide=4, beyond=1.0, seed=4)
+    rays = core.sample_portal_rays(res, o, n, visibility=core.Through(subdivide=4, beyond=1.0), scene=scene,
+                                   seed=4)
     # bins in (cos of the angle to the mean direction, azimuth): equal solid angle per bin
     axis = rays.directions.mean(0)
     axis /= np.linalg.norm(axis)
@@ -145,17 +144,12 @@ def test_through_pdf_agrees_with_a_histogram_of_the_directions(thick_door):
 
 def test_through_falls_back_as_auto_does_where_nothing_is_seen_through():
     """From where no portal point is visible: every face, and the shadow warning."""
-    solid = np.ones((18, 16, 7), bool)
-    solid[1:14, 1:6, 1:6] = False      # the L of test_sampling's concave region
-    solid[1:6, 1:15, 1:6] = False
-    solid[14:17, 2:4, 2:4] = False
-    g = core.VoxelGrid(solid, np.zeros(3), 1.0)
-    res = core.analyze(g)
+    solid, g, res = concave_l()
     hidden = centre(g, 3, 12, 3)
     with pytest.warns(core.ShadowWarning):
-        auto = core.sample_rays(res, hidden, 100, strategy="portal", visibility="auto", seed=9)
+        auto = core.sample_portal_rays(res, hidden, 100, visibility="auto", seed=9)
     with pytest.warns(core.ShadowWarning):
-        through = core.sample_rays(res, hidden, 100, strategy="portal", visibility="through", seed=9)
+        through = core.sample_portal_rays(res, hidden, 100, visibility="through", seed=9)
     np.testing.assert_array_equal(through.directions, auto.directions)
     np.testing.assert_array_equal(through.pdf, auto.pdf)
 
@@ -164,8 +158,10 @@ def test_through_options_are_checked():
     g, res, _ = rooms()
     o = centre(g, 3, 3, 3)
     with pytest.raises(ValueError, match="subdivide"):
-        core.sample_rays(res, o, 5, strategy="portal", visibility="through", subdivide=0)
+        core.Through(subdivide=0)
+    with pytest.raises(ValueError, match="subdivide"):
+        core.Through(subdivide=2.5)
     with pytest.raises(ValueError, match="beyond"):
-        core.sample_rays(res, o, 5, strategy="portal", visibility="through", beyond=-1)
+        core.Through(beyond=-1)
     with pytest.raises(ValueError, match="'through'"):
-        core.sample_rays(res, o, 5, strategy="portal", visibility="all")
+        core.sample_portal_rays(res, o, 5, visibility="all")

@@ -1,10 +1,10 @@
-"""core.raytrace: the two engines agree, misses and degenerate triangles, bad input."""
+"""core.rays.triangles: the two engines agree, misses and degenerate triangles, bad input."""
 
 import numpy as np
 import pytest
 
 import core
-from core.voxels.raytrace import RayScene, embree_available
+from core.rays.triangles import RayScene, embree_available
 
 needs_embree = pytest.mark.skipif(not embree_available(), reason="embreex does not import here")
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .mesh import clean_mesh
+from ..voxels.mesh import clean_mesh
 
 BACKENDS = ("auto", "embree", "numpy")
 
