@@ -56,7 +56,7 @@ COLUMNS = ["scene", "world", "repeat", "variant", "samples", "seconds", "cpu_sec
 def scene_of(name):
     """The SampleScene of a case and the names of its openings to the world."""
     if name == room.NAME:
-        return room.issue_room(), room.EXTERIOR
+        return room.one_window_room(), room.EXTERIOR
     return sd.daylit_scene(name), sd.EXTERIOR[name]
 
 

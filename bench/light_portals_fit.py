@@ -46,7 +46,7 @@ def worst_error(rects, truth, vs):
 def scenes():
     """(sample, exterior names, interior names): the daylit samples and the issue's room."""
     out = [(sd.daylit_scene(n), sd.EXTERIOR[n], sd.INTERIOR[n]) for n in sd.DAYLIT_NAMES]
-    return out + [(room.issue_room(), room.EXTERIOR, ())]
+    return out + [(room.one_window_room(), room.EXTERIOR, ())]
 
 
 def fit_row(sample, ext, inter, res, offset):

@@ -9,13 +9,14 @@ helpers as :mod:`core.scenes.daylit` builds its rooms, and deliberately not one 
 from __future__ import annotations
 
 from core.scenes.daylit import _rect_x
-from core.scenes.samples import SampleScene, _arr, _part, _wall_x, box
+from core.scenes.parts import arr, box, part, wall_x
+from core.scenes.samples import SampleScene
 
-NAME = "issue_room"
+NAME = "one_window_room"
 EXTERIOR = ("window",)
 
 
-def issue_room(*, length=6.0, depth=4.0, height=3.0, wall=0.2, window=(2.5, 3.5, 1.0, 2.0)) -> SampleScene:
+def one_window_room(*, length=6.0, depth=4.0, height=3.0, wall=0.2, window=(2.5, 3.5, 1.0, 2.0)) -> SampleScene:
     """One room of ``length x depth x height`` m inside, walls, floor and ceiling ``wall`` thick,
     with one window in the south wall (y = 0).
 
@@ -38,13 +39,13 @@ def issue_room(*, length=6.0, depth=4.0, height=3.0, wall=0.2, window=(2.5, 3.5,
     boxes = [box((0, 0, 0), (sx, sy, t)), box((0, 0, sz - t), (sx, sy, sz)),        # floor, ceiling
              box((0, sy - t, t), (sx, sy, sz - t)),                                 # north
              box((0, t, t), (t, sy - t, sz - t)), box((sx - t, t, t), (sx, sy - t, sz - t))]  # west, east
-    boxes += _wall_x(0, sx, 0, t, t, sz - t, holes=[hole])                          # south, the window
-    room = (_arr(t, t, t), _arr(sx - t, sy - t, sz - t))
+    boxes += wall_x(0, sx, 0, t, t, sz - t, holes=[hole])                          # south, the window
+    room = (arr(t, t, t), arr(sx - t, sy - t, sz - t))
     params = dict(length=length, depth=depth, height=height, wall=wall, window=tuple(window))
     return SampleScene(
-        name=NAME, parts=(_part("walls", boxes),), light=_arr(sx / 2, sy / 2, sz - t - 0.4),
-        camera=_arr(sx - t - 0.4, sy - t - 0.4, t + 1.7),
-        camera_target=_arr(t + (x0 + x1) / 2, t + 1.0, t + 0.3),
-        points={"room": _arr(sx / 2, sy / 2, t + 1.4), "outside": _arr(sx / 2, -1.0, t + 1.5)},
+        name=NAME, parts=(part("walls", boxes),), light=arr(sx / 2, sy / 2, sz - t - 0.4),
+        camera=arr(sx - t - 0.4, sy - t - 0.4, t + 1.7),
+        camera_target=arr(t + (x0 + x1) / 2, t + 1.0, t + 0.3),
+        points={"room": arr(sx / 2, sy / 2, t + 1.4), "outside": arr(sx / 2, -1.0, t + 1.5)},
         passages={"window": _rect_x(hole[0], hole[1], t, hole[2], hole[3])}, params=params,
         areas={"room": room}, world="sky", narrowest_passage=min(x1 - x0, z1 - z0))

@@ -28,7 +28,7 @@ LP = importlib.import_module("openportals.openportals_addon.light_portals")
 
 
 def main():
-    sample = room.issue_room()
+    sample = room.one_window_room()
     scene = S.build(sample, world="uniform")
     S.render(scene, 4)  # warm-up
     found, _ = LP.find_openings(bpy.context, scene)

@@ -6,6 +6,7 @@ so the add-on tests can build the same scenes.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 import time
@@ -91,19 +92,43 @@ def configure(scene, samples, *, size=(96, 72), seed=0, threads=1):
     scene.view_settings.view_transform = "Standard"
 
 
+@contextlib.contextmanager
+def one_core(threads):
+    """With ``threads`` 1, every thread of this process pinned to one core while inside (Linux):
+    an idle worker that spins beside a one-thread render would otherwise double the process's
+    CPU time (it read 2.0x the wall time). Restored on leaving."""
+    if threads != 1 or not hasattr(os, "sched_setaffinity") or not os.path.isdir("/proc/self/task"):
+        yield
+        return
+    before = os.sched_getaffinity(0)
+    tids = [int(t) for t in os.listdir("/proc/self/task")]
+
+    def pin(mask):
+        for tid in tids:
+            with contextlib.suppress(OSError):  # a thread that ended meanwhile
+                os.sched_setaffinity(tid, mask)
+    pin({min(before)})
+    try:
+        yield
+    finally:
+        pin(before)
+
+
 def render(scene, samples, **kw):
     """Render; returns (linear RGB float array (h, w, 3), wall seconds, CPU seconds of the call).
 
     The CPU seconds are those of this process (all its render threads): steadier than the wall
-    clock on a machine shared with other jobs.
+    clock on a machine shared with other jobs. A one-thread render runs with the process pinned
+    to one core (:func:`one_core`).
     """
     configure(scene, samples, **kw)
     fd, path = tempfile.mkstemp(suffix=".exr")
     os.close(fd)
     scene.render.filepath = path
-    t, c = time.perf_counter(), time.process_time()
-    bpy.ops.render.render(write_still=True)
-    seconds, cpu = time.perf_counter() - t, time.process_time() - c
+    with one_core(scene.render.threads):
+        t, c = time.perf_counter(), time.process_time()
+        bpy.ops.render.render(write_still=True)
+        seconds, cpu = time.perf_counter() - t, time.process_time() - c
     img = bpy.data.images.load(path)
     w, h = img.size
     px = np.array(img.pixels[:], np.float32).reshape(h, w, 4)[::-1, :, :3]
@@ -114,3 +139,36 @@ def render(scene, samples, **kw):
 
 def rmse(a, b):
     return float(np.sqrt(np.mean((np.asarray(a, float) - np.asarray(b, float)) ** 2)))
+
+
+def scored(scene, samples: int, seeds: int, ref, size):
+    """``(mean RMSE against ref, its spread, mean CPU seconds)`` of ``seeds`` renders of ``samples``
+    samples each (seeds 0, 1, ...) at ``size``."""
+    errs, cpus = [], []
+    for seed in range(seeds):
+        img, _, cpu = render(scene, samples, seed=seed, size=size)
+        errs.append(rmse(img, ref))
+        cpus.append(cpu)
+    return float(np.mean(errs)), float(np.ptp(errs)), float(np.mean(cpus))
+
+
+def print_ratios(world: str, rows: dict) -> None:
+    """Table rows of ``rows`` ({variant: (portals, RMSE, spread, CPU s)}) with the ratios against
+    ``"none"``: at equal samples, and at equal time, sqrt(MSE_none * CPU_none / (MSE_x * CPU_x))."""
+    _, e0, _, c0 = rows["none"]
+    for name, (n, e, spread, cpu) in rows.items():
+        print(f"| {world} | {name} | {n} | {e:.4f} ({spread:.4f}) | {cpu:.2f} | {e0 / e:.2f} | "
+              f"{np.sqrt(e0 ** 2 * c0 / (e ** 2 * cpu)):.2f} |", flush=True)
+
+
+def print_relative(samples: int, seeds: int, rows: dict) -> None:
+    """The table of ``rows`` ({variant: (RMSE, spread, CPU s, reference mean)}), errors relative to
+    each variant's reference mean, with the ratios against ``"none"`` at equal samples and time."""
+    e0, _, c0, m0 = rows["none"]
+    print(f"| variant ({samples} samples, {seeds} seeds) | reference mean | RMSE (spread) | RMSE / mean | CPU s | "
+          "equal samples vs none (relative) | equal time vs none (relative) |")
+    print("|---|---|---|---|---|---|---|")
+    for name, (e, spread, cpu, mean) in rows.items():
+        r, r0 = e / mean, e0 / m0
+        print(f"| {name} | {mean:.4f} | {e:.4f} ({spread:.4f}) | {r:.3f} | {cpu:.2f} | {r0 / r:.2f} | "
+              f"{np.sqrt(r0 ** 2 * c0 / (r ** 2 * cpu)):.2f} |")

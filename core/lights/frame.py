@@ -7,7 +7,10 @@ at 15 degrees). Buildings are mostly square to themselves, though: their walls f
 perpendicular horizontal directions. :func:`wall_frame` finds that turn from the triangles'
 normals; :func:`core.extract_light_portals` turns the mesh onto the axes, voxelizes and
 analyses it there, measures and snaps the openings (:func:`core.light_portals`), and turns the
-rectangles back into the world with :func:`turned`.
+rectangles back into the world with :func:`turned`. Where one wall is turned on its own (a
+bay, an apse's facet, a roof's slope), :func:`local_frame` finds the frame of the surfaces around
+one opening, :func:`is_square` says whether it is the grid's already, and :func:`framed` brings
+rectangles measured in it back.
 """
 
 from __future__ import annotations
@@ -25,6 +28,11 @@ DOMINANT = 0.2      # ... and their directions must agree this much (mean result
 # average -0.008 degrees, OpenArena's 0.00003).
 SQUARE = np.radians(0.01)
 NEAR = np.radians(2.0)  # the mean is taken again over the walls within this of it
+# An opening's own frame (:func:`local_frame`): rays cast around it, faces sharing a direction
+# within SPREAD, a second direction within ACROSS of square to the first; a frame within
+# SQUARE_LOCAL of the one measured in needs no frame of its own.
+RAYS, SPREAD, ACROSS = 400, np.radians(3.0), np.radians(5.0)
+SQUARE_LOCAL = np.radians(1.0)
 
 
 def wall_frame(vertices, triangles) -> float:
@@ -64,9 +72,63 @@ def turned(portals: LightPortals, angle) -> LightPortals:
     """``portals`` measured in the frame turned by ``angle`` (radians about z), in the world:
     centres, normals, u and v turned back, ``frame`` set. ``axis``, ``portals`` and ``regions``
     stay those of the frame's analysis."""
-    back = turn(angle)
+    return replace(framed(portals, turn(angle)), frame=float(angle))
 
+
+def framed(portals: LightPortals, back) -> LightPortals:
+    """``portals`` measured in a frame whose points ``x`` are ``back @ x`` outside it: centres,
+    normals, u and v taken out of the frame by the (3, 3) rotation ``back``."""
     def world(r):
         return replace(r, centre=back @ r.centre, normal=back @ r.normal, u=back @ r.u, v=back @ r.v)
-    return replace(portals, exterior=tuple(map(world, portals.exterior)), interior=tuple(map(world, portals.interior)),
-                   frame=float(angle))
+    return replace(portals, exterior=tuple(map(world, portals.exterior)), interior=tuple(map(world, portals.interior)))
+
+
+def is_square(rot, tolerance=SQUARE_LOCAL) -> bool:
+    """Whether the rotation ``rot`` (3, 3) only permutes and flips the axes, within ``tolerance``."""
+    return bool(np.all(np.abs(np.asarray(rot)).max(axis=1) >= np.cos(tolerance)))
+
+
+def _directions(n):
+    """``n`` unit vectors spread evenly over the sphere (a Fibonacci lattice)."""
+    k = np.arange(n) + 0.5
+    z = 1 - 2 * k / n
+    phi = np.pi * (1 + 5 ** 0.5) * k
+    r = np.sqrt(1 - z * z)
+    return np.c_[r * np.cos(phi), r * np.sin(phi), z]
+
+
+def _dominant(normals, within):
+    """The axial direction (sign-free) most of ``normals`` lie within ``within`` radians of."""
+    close = np.abs(normals @ normals.T) >= np.cos(within)
+    i = int(close.sum(axis=1).argmax())
+    near = normals[close[i]]
+    d = np.sum(near * np.sign(near @ normals[i])[:, None], axis=0)
+    return d / np.linalg.norm(d)
+
+
+def local_frame(rays, normals, centre, radius):
+    """The frame of the surfaces around ``centre``: a (3, 3) rotation whose rows are its axes, or None.
+
+    Rays from ``centre`` in every direction, ``radius`` long, meet the surfaces nearest to it:
+    around an opening, its jambs, sill and lintel and the wall's faces. The axes are the
+    direction most hit faces share (their unit ``normals``, per triangle of ``rays``), then the
+    one most share across it; with no second one, the vertical across the first. None where
+    too few rays hit, or where only level faces do (a level frame is any turn about z).
+    """
+    d = _directions(RAYS)
+    hit = rays.first_hit(np.broadcast_to(np.asarray(centre, float), d.shape), d, tmax=radius)
+    tri = hit.triangle[hit.triangle >= 0]
+    if tri.size < RAYS // 20:
+        return None
+    n = normals[tri]
+    first = _dominant(n, SPREAD)
+    across = n[np.abs(n @ first) <= np.sin(ACROSS)]
+    if len(across) >= RAYS // 40:
+        second = _dominant(across, SPREAD)
+    elif abs(first[2]) < np.cos(ACROSS):
+        second = np.array([0.0, 0.0, 1.0])
+    else:
+        return None
+    second = second - (second @ first) * first
+    second /= np.linalg.norm(second)
+    return np.array([first, second, np.cross(first, second)])

@@ -41,7 +41,9 @@ class _Slices:
 
     def mask(self, axis, s, ids):
         """Bool 2-D: the pixels of slice ``s`` in its components ``ids``."""
-        return np.isin(self.get(axis, s)[0], ids)
+        lab = self.get(axis, s)[0]
+        ids = np.atleast_1d(ids)
+        return lab == ids[0] if len(ids) == 1 else np.isin(lab, ids)
 
     def regions(self, axis, s):
         """Region label of each component of slice ``s`` (one pixel's; 0 for the scene)."""
@@ -65,7 +67,8 @@ class _Slices:
         return ids, int(area[ids].sum()), bool(edge[ids].any())
 
 
-def _lateral(axis):
+def lateral(axis):
+    """The two axes other than ``axis``, in order."""
     return [b for b in range(3) if b != axis]
 
 
@@ -80,7 +83,7 @@ def _sections(slices, vox, shape, keep=None):
     margin = int((hi - lo).max()) + 2
     out = []
     for axis in range(3):
-        b, c = _lateral(axis)
+        b, c = lateral(axis)
         pix = np.unique(vox[:, [b, c]], axis=0).T
         for s in range(max(0, lo[axis] - margin), min(shape[axis], hi[axis] + margin + 1)):
             ids, area, edge = slices.section(axis, s, pix, keep)
@@ -175,7 +178,7 @@ def _rectangle(axis, plane, pix, origin, vs, inward):
     jamb's surface lies inside the scene voxel next to the hole: each edge is put half a
     voxel beyond the section's pixels (the error is then at most half a voxel).
     """
-    b, c = _lateral(axis)
+    b, c = lateral(axis)
     lo = np.array([pix[0].min(), pix[1].min()], float) - 0.5
     hi = np.array([pix[0].max(), pix[1].max()], float) + 1.5
     centre = np.empty(3)
@@ -196,16 +199,32 @@ def _walled(empty2, sec):
 
     Beyond the grid counts as air.
     """
-    (i0, j0), (i1, j1) = np.argwhere(sec).min(0), np.argwhere(sec).max(0) + 1
+    i0, i1, j0, j1 = _box(sec)
     crop = (slice(max(0, i0 - RING), i1 + RING), slice(max(0, j0 - RING), j1 + RING))
     pad = np.pad(sec[crop], RING)
-    grown = np.zeros_like(pad)
-    for di in range(-RING, RING + 1):
-        for dj in range(-RING, RING + 1):
-            grown |= np.roll(np.roll(pad, di, 0), dj, 1)
+    grown = _grown(pad, RING)
     band = grown & ~pad
     solid = np.pad(~empty2[crop], RING)
     return float(solid[band].sum()) / max(1, int(band.sum()))
+
+
+def _box(sec):
+    """(first row, last row + 1, first column, last column + 1) of the True pixels of ``sec``."""
+    rows, cols = np.flatnonzero(sec.any(axis=1)), np.flatnonzero(sec.any(axis=0))
+    return int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+
+
+def _grown(a, r):
+    """``a`` (bool 2-D) dilated by the (2r + 1)-pixel square, zero beyond its edges (row then column)."""
+    rows = a.copy()
+    for d in range(1, r + 1):
+        rows[d:] |= a[:-d]
+        rows[:-d] |= a[d:]
+    out = rows.copy()
+    for d in range(1, r + 1):
+        out[:, d:] |= rows[:, :-d]
+        out[:, :-d] |= rows[:, d:]
+    return out
 
 
 def _walled_near(sc, axis, s, sec):
@@ -234,10 +253,10 @@ def _separates(sc, axis, s, sec, hi, lo):
     """
     if hi.wide < 0 or lo.wide < 0:
         return True  # one side is the grid's edge: the world
-    (i0, j0), (i1, j1) = np.argwhere(sec).min(0), np.argwhere(sec).max(0) + 1
+    i0, i1, j0, j1 = _box(sec)
     m = AROUND
     box = [slice(None)] * 3
-    b, c = _lateral(axis)
+    b, c = lateral(axis)
     box[axis] = slice(lo.wide, hi.wide + 1)
     box[b] = slice(max(0, i0 - m), i1 + m)
     box[c] = slice(max(0, j0 - m), j1 + m)

@@ -1,4 +1,4 @@
-"""Light portals: one world rectangle per opening of the interior to the world (issue 9).
+"""Light portals: one world rectangle per opening of the interior to the world.
 
 A renderer's light portal (Cycles: an area light with ``is_portal``) guides the world's light
 through a window or a door. The opening portals of the labeling (Definition 12) say where the
@@ -30,8 +30,8 @@ import cc3d
 import numpy as np
 
 from ..analysis.hierarchy import region_components
+from ..rays.triangles import RayScene
 from ..voxels.grid import border_values
-from ..voxels.raytrace import RayScene
 from .openings import OpeningScene, gather_openings
 from .snap import snap_rectangle
 
@@ -81,6 +81,9 @@ class LightPortals:
     skipped : int, openings smaller than ``min_size``.
     frame : float, the turn about z (radians) of the frame the openings were measured in
         (:func:`core.wall_frame`, :func:`core.extract_light_portals`); 0: the world's axes.
+    analysis : the :class:`core.AnalysisResult` (unmerged regions) that ``regions`` and
+        ``portals`` refer to, in that frame (:func:`light_portals`); None from
+        :func:`light_portals_of_labels`.
     """
 
     exterior: tuple
@@ -88,6 +91,7 @@ class LightPortals:
     exterior_labels: tuple = field(default=(), repr=False)
     skipped: int = 0
     frame: float = 0.0
+    analysis: object = field(default=None, repr=False, compare=False)
 
 
 def _check(labels, solid, origin, voxel_size, min_size):
@@ -298,5 +302,6 @@ def light_portals(result, *, min_size=None, exterior=None, mesh=None) -> LightPo
 
         result = merge_regions(result, 0)
     g = result.grid
-    return light_portals_of_labels(result.labels, g.solid, result.portals, g.origin, g.voxel_size,
-                                   min_size=min_size, exterior=exterior, mesh=mesh)
+    found = light_portals_of_labels(result.labels, g.solid, result.portals, g.origin, g.voxel_size,
+                                    min_size=min_size, exterior=exterior, mesh=mesh)
+    return replace(found, analysis=result)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .openings import _lateral
+from .openings import lateral
 
 LINES, DEPTHS = 9, 8   # rays per edge: lines across the opening x depths through the tunnel
 SPAN = 0.8             # the lines cover this middle share of the opening's other side
@@ -34,7 +34,7 @@ INWARD = 2             # an edge may move this many voxels into the opening, one
 
 def _pairs(axis):
     """The two lateral axes of ``axis``, each with the other: [(b, c), (c, b)]."""
-    b, c = _lateral(axis)
+    b, c = lateral(axis)
     return [(b, c), (c, b)]
 
 
@@ -43,7 +43,7 @@ def snap_rectangle(rays, axis, centre, half, tunnel, face, vs):
 
     Parameters
     ----------
-    rays : a :class:`core.voxels.raytrace.RayScene` of the scene's triangles.
+    rays : a :class:`core.rays.triangles.RayScene` of the scene's triangles.
     axis : int, the opening's normal axis.
     centre : (3,) the voxel fit's centre; ``centre[axis]`` is its plane.
     half : (3,) its half extents (0 along ``axis``).

@@ -1,5 +1,6 @@
-"""Scenes as plain arrays: the product's sample scenes (shipped); synthetic grids and an OBJ
-reader for tests and benchmarks (:mod:`.synthetic`, :mod:`.obj`, left out of the extension).
+"""Scenes as plain arrays: the product's sample scenes (shipped); synthetic grids, an OBJ
+reader and a family of interiors with openings at any angle for tests and benchmarks
+(:mod:`.synthetic`, :mod:`.obj`, :mod:`.interiors`, left out of the extension).
 
 Lamp-lit samples (:mod:`.samples`: the ajar door, the corridor, the church; :mod:`.house`, a
 two-storey house of six rooms) and samples lit only by the sky through their openings

@@ -1,4 +1,4 @@
-"""Sample scenes lit only by the world (sky), for Cycles light portals (issue 9).
+"""Sample scenes lit only by the world (sky), for Cycles light portals.
 
 - :func:`daylit` - a main room with three windows of different sizes and an open door to the
   outside, and a back room behind a door ajar (no window of its own).
@@ -17,10 +17,12 @@ World units are metres, Z is up.
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .samples import SampleScene, _arr, _part, _rotated_box, _shell, _table, _wall_x, _wall_y, ajar_door, box
+from .parts import Proportions, arr, box, box_shell, part, rotated_box, table, wall_x, wall_y
+from .samples import SampleScene, ajar_door
 
 DAYLIT_NAMES = ("daylit", "ajar_door_to_sky")
 
@@ -32,17 +34,33 @@ INTERIOR = {"daylit": ("inner_door",), "ajar_door_to_sky": ("doorway",)}
 
 def _rect_x(xa, xb, y, za, zb):
     """A rectangle in the plane y = const (a wall with its normal along y)."""
-    return _arr(xa, y, za), _arr(xb, y, zb)
+    return arr(xa, y, za), arr(xb, y, zb)
 
 
 def _rect_y(x, ya, yb, za, zb):
-    return _arr(x, ya, za), _arr(x, yb, zb)
+    return arr(x, ya, za), arr(x, yb, zb)
 
 
-def daylit(*, main_length=6.0, depth=6.0, back_length=3.0, height=3.0, wall=0.2,
-           large=(1.0, 2.6, 1.0, 2.2), small=(3.8, 4.6, 1.4, 2.0), west=(2.2, 3.2, 0.8, 2.2),
-           front_door=(2.0, 3.0, 2.1), inner_door=(1.0, 2.0, 2.0), door_angle_deg=20.0,
-           door_thickness=0.05) -> SampleScene:
+@dataclass(frozen=True)
+class Daylit(Proportions):
+    """The daylit house's proportions (metres, degrees): the keywords of :func:`daylit`."""
+
+    main_length: float = 6.0
+    depth: float = 6.0
+    back_length: float = 3.0
+    height: float = 3.0
+    wall: float = 0.2
+    large: tuple = (1.0, 2.6, 1.0, 2.2)
+    small: tuple = (3.8, 4.6, 1.4, 2.0)
+    west: tuple = (2.2, 3.2, 0.8, 2.2)
+    front_door: tuple = (2.0, 3.0, 2.1)
+    inner_door: tuple = (1.0, 2.0, 2.0)
+    door_angle_deg: float = 20.0
+    door_thickness: float = 0.05
+    east: tuple | None = None
+
+
+def daylit(**params) -> SampleScene:
     """A main room lit by the sky through three windows and an open door; a back room behind a door ajar.
 
     Parameters
@@ -56,58 +74,61 @@ def daylit(*, main_length=6.0, depth=6.0, back_length=3.0, height=3.0, wall=0.2,
         leaf stands open at 90 degrees inside the room, against nothing.
     inner_door : (y0, y1, door height) of the doorway in the dividing wall; its leaf hinges
         on the back-room face and is open by ``door_angle_deg`` into the back room.
+    east : None (the back room has no window), or (y0, y1, z0, z1) of a window in the back
+        room's east wall (``passages["window_east"]``).
 
     Returns
     -------
     SampleScene, with ``passages`` the five openings on the inner faces of their walls
     (the inner door's on the main-room face) and ``areas`` the two rooms.
     """
-    params = dict(main_length=main_length, depth=depth, back_length=back_length, height=height,
-                  wall=wall, large=tuple(large), small=tuple(small), west=tuple(west),
-                  front_door=tuple(front_door), inner_door=tuple(inner_door),
-                  door_angle_deg=door_angle_deg, door_thickness=door_thickness)
-    t = wall
-    x_div = t + main_length                      # dividing wall spans x in [x_div, x_div + t]
-    sx = x_div + t + back_length + t
-    sy = t + depth + t
-    top = height - t
-    boxes = [box((0, 0, 0), (sx, sy, t)), box((0, 0, top), (sx, sy, height)),   # floor, ceiling
+    p = Daylit(**params)  # unknown names are refused here
+    t = p.wall
+    x_div = t + p.main_length                      # dividing wall spans x in [x_div, x_div + t]
+    sx = x_div + t + p.back_length + t
+    sy = t + p.depth + t
+    top = p.height - t
+    boxes = [box((0, 0, 0), (sx, sy, t)), box((0, 0, top), (sx, sy, p.height)),   # floor, ceiling
              box((sx - t, t, t), (sx, sy - t, top))]                            # east wall
-    boxes += _wall_x(0, sx, 0, t, t, top, holes=[large, small])                 # south
-    fx0, fx1, fh = front_door
-    boxes += _wall_x(0, sx, sy - t, sy, t, top, holes=[(fx0, fx1, t, t + fh)])  # north
-    boxes += _wall_y(0, t, t, sy - t, t, top, holes=[west])                     # west
-    iy0, iy1, ih = inner_door
-    boxes += _wall_y(x_div, x_div + t, t, sy - t, t, top, holes=[(iy0, iy1, t, t + ih)])
-    parts = [_part("walls", boxes)]
+    if p.east:
+        boxes[2:] = wall_y(sx - t, sx, t, sy - t, t, top, holes=[p.east])
+    boxes += wall_x(0, sx, 0, t, t, top, holes=[p.large, p.small])                 # south
+    fx0, fx1, fh = p.front_door
+    boxes += wall_x(0, sx, sy - t, sy, t, top, holes=[(fx0, fx1, t, t + fh)])  # north
+    boxes += wall_y(0, t, t, sy - t, t, top, holes=[p.west])                     # west
+    iy0, iy1, ih = p.inner_door
+    boxes += wall_y(x_div, x_div + t, t, sy - t, t, top, holes=[(iy0, iy1, t, t + ih)])
+    parts = [part("walls", boxes)]
     # Front door leaf: hinged at the doorway's east jamb, open 90 degrees into the room.
-    parts.append(_part("front_door", [box((fx1, sy - t - (fx1 - fx0) + 0.02, t),
-                                          (fx1 + door_thickness, sy - t, t + fh - 0.02))]))
+    parts.append(part("front_door", [box((fx1, sy - t - (fx1 - fx0) + 0.02, t),
+                                          (fx1 + p.door_thickness, sy - t, t + fh - 0.02))]))
     # Inner door leaf: along +y on the back-room face, swung into the back room (+x).
-    angle = math.radians(door_angle_deg)
-    leaf = _rotated_box((x_div + t, iy0, t), (door_thickness, iy1 - iy0 - 0.02, ih - 0.02), -angle)
-    parts.append(_part("inner_door", [leaf]))
-    parts.append(_part("table", _table(2.2, 2.6, 1.6, 0.9, 0.75, floor=t)))
+    angle = math.radians(p.door_angle_deg)
+    leaf = rotated_box((x_div + t, iy0, t), (p.door_thickness, iy1 - iy0 - 0.02, ih - 0.02), -angle)
+    parts.append(part("inner_door", [leaf]))
+    parts.append(part("table", table((2.2, 2.6), (1.6, 0.9, 0.75), floor=t)))
     passages = {
-        "window_large": _rect_x(large[0], large[1], t, large[2], large[3]),
-        "window_small": _rect_x(small[0], small[1], t, small[2], small[3]),
-        "window_west": _rect_y(t, west[0], west[1], west[2], west[3]),
+        "window_large": _rect_x(p.large[0], p.large[1], t, p.large[2], p.large[3]),
+        "window_small": _rect_x(p.small[0], p.small[1], t, p.small[2], p.small[3]),
+        "window_west": _rect_y(t, p.west[0], p.west[1], p.west[2], p.west[3]),
         "front_door": _rect_x(fx0, fx1, sy - t, t, t + fh),
         "inner_door": _rect_y(x_div, iy0, iy1, t, t + ih),
     }
-    main = (_arr(t, t, t), _arr(x_div, sy - t, top))
-    back = (_arr(x_div + t, t, t), _arr(sx - t, sy - t, top))
+    if p.east:
+        passages["window_east"] = _rect_y(sx - t, *p.east)
+    main = (arr(t, t, t), arr(x_div, sy - t, top))
+    back = (arr(x_div + t, t, t), arr(sx - t, sy - t, top))
     return SampleScene(
         name="daylit", parts=tuple(parts),
-        light=_arr(t + main_length / 2, sy / 2, top - 0.4),      # no lamp is made; the sky lights it
-        camera=_arr(x_div - 0.5, sy - t - 0.6, 1.6),
-        camera_target=_arr(t + 1.5, t + 1.0, 1.2),
-        points={"main_room": _arr(t + main_length / 2, sy / 2, 1.4),
-                "back_room": _arr(x_div + t + back_length / 2, sy / 2 + 1.0, 1.4),
-                "outside": _arr(t + 1.8, -1.0, 1.6)},
-        passages=passages, params=params,
+        light=arr(t + p.main_length / 2, sy / 2, top - 0.4),      # no lamp is made; the sky lights it
+        camera=arr(x_div - 0.5, sy - t - 0.6, 1.6),
+        camera_target=arr(t + 1.5, t + 1.0, 1.2),
+        points={"main_room": arr(t + p.main_length / 2, sy / 2, 1.4),
+                "back_room": arr(x_div + t + p.back_length / 2, sy / 2 + 1.0, 1.4),
+                "outside": arr(t + 1.8, -1.0, 1.6)},
+        passages=passages, params=asdict(p),
         areas={"main_room": main, "back_room": back}, world="sky",
-        narrowest_passage=(inner_door[1] - inner_door[0]) * math.sin(math.radians(door_angle_deg)))
+        narrowest_passage=(p.inner_door[1] - p.inner_door[0]) * math.sin(math.radians(p.door_angle_deg)))
 
 
 def ajar_door_to_sky(*, window=(4.0, 5.4, 1.0, 2.2), **params) -> SampleScene:
@@ -121,11 +142,11 @@ def ajar_door_to_sky(*, window=(4.0, 5.4, 1.0, 2.2), **params) -> SampleScene:
     t, sx, height = p["wall"], p["room_width"], p["height"]
     sy = t + p["main_depth"] + t + p["back_depth"] + t
     y_div = t + p["main_depth"]
-    shell = _shell((sx, sy, height), t)
-    shell[3:4] = _wall_x(0, sx, sy - t, sy, t, height - t, holes=[window])    # north wall
-    div = _wall_x(t, sx - t, y_div, y_div + t, t, height - t,
+    shell = box_shell((sx, sy, height), t)
+    shell[3:4] = wall_x(0, sx, sy - t, sy, t, height - t, holes=[window])    # north wall
+    div = wall_x(t, sx - t, y_div, y_div + t, t, height - t,
                   holes=[(p["door_x"], p["door_x"] + p["door_width"], t, t + p["door_height"])])
-    parts = (_part("walls", shell + div),) + tuple(base.parts[1:])
+    parts = (part("walls", shell + div),) + tuple(base.parts[1:])
     x0, x1, z0, z1 = window
     dx, dw, dh = p["door_x"], p["door_width"], p["door_height"]
     passages = {"window": _rect_x(x0, x1, sy - t, z0, z1),

@@ -24,9 +24,10 @@ east along the north wall of the hall up through a well in the middle floor.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import asdict, dataclass, replace
 
-from .samples import SampleScene, _arr, _part, _rotated_box, _wall_x, _wall_y, box
+from .parts import Proportions, arr, box, part, rotated_box, wall_x, wall_y
+from .samples import SampleScene
 
 DOOR_W, DOOR_H = 0.9, 2.0
 
@@ -40,7 +41,7 @@ def _stairs(x0, y0, z0, run, width, rise, steps):
 def _door(x0, y_wall, z0, angle_deg, thickness=0.05):
     """A door leaf hinged on the room side (y < y_wall) of a wall at x0, opened ``angle_deg``
     into the room (-y)."""
-    return _rotated_box((x0, y_wall - thickness, z0), (DOOR_W - 0.02, thickness, DOOR_H - 0.02),
+    return rotated_box((x0, y_wall - thickness, z0), (DOOR_W - 0.02, thickness, DOOR_H - 0.02),
                         -math.radians(angle_deg))
 
 
@@ -68,13 +69,13 @@ def _shell(size, t, slabs, holes):
     for (_, z1), (za, _) in zip(slabs[:-1], slabs[1:]):
         lo, hi = z1, za  # one storey between a slab's top and the next slab's bottom
         sel = [h for h in holes["south"] if lo < h[2] < hi]
-        out += _wall_x(0, sx, 0, t, lo, hi, [(a, b, c, d) for a, b, c, d in sel])
+        out += wall_x(0, sx, 0, t, lo, hi, [(a, b, c, d) for a, b, c, d in sel])
         sel = [h for h in holes["north"] if lo < h[2] < hi]
-        out += _wall_x(0, sx, sy - t, sy, lo, hi, sel)
+        out += wall_x(0, sx, sy - t, sy, lo, hi, sel)
         sel = [h for h in holes["west"] if lo < h[2] < hi]
-        out += _wall_y(0, t, t, sy - t, lo, hi, sel)
+        out += wall_y(0, t, t, sy - t, lo, hi, sel)
         sel = [h for h in holes["east"] if lo < h[2] < hi]
-        out += _wall_y(sx - t, sx, t, sy - t, lo, hi, sel)
+        out += wall_y(sx - t, sx, t, sy - t, lo, hi, sel)
     return out
 
 
@@ -91,18 +92,36 @@ def _south_rooms(boxes, size, floors, walls, door_x, door_angles, arch):
     for z0, names, angles in ((f0, ("living", "kitchen"), door_angles[:2]),
                               (f1, ("bedroom_1", "bedroom_2"), door_angles[2:])):
         z1 = z0 + storey
-        boxes += _wall_x(t, sx - t, yw0, yw1, z0, z1, [(x, x + DOOR_W, z0, z0 + DOOR_H) for x in door_x])
+        boxes += wall_x(t, sx - t, yw0, yw1, z0, z1, [(x, x + DOOR_W, z0, z0 + DOOR_H) for x in door_x])
         wall_holes = [(arch[0], arch[1], z0, z0 + arch[2])] if z0 == f0 else []
-        boxes += _wall_y(xs0, xs1, t, yw0, z0, z1, wall_holes)
-        rooms[names[0]] = (_arr(t, t, z0), _arr(xs0, yw0, z1))
-        rooms[names[1]] = (_arr(xs1, t, z0), _arr(sx - t, yw0, z1))
+        boxes += wall_y(xs0, xs1, t, yw0, z0, z1, wall_holes)
+        rooms[names[0]] = (arr(t, t, z0), arr(xs0, yw0, z1))
+        rooms[names[1]] = (arr(xs1, t, z0), arr(sx - t, yw0, z1))
         boxes += [_door(x, yw0, z0, a) for x, a in zip(door_x, angles)]
     return rooms
 
 
-def house(*, width=10.0, depth=8.0, storey=2.6, slab=0.2, wall=0.3, inner=0.15, row_depth=5.0,
-          split=6.0, door_angles=(90.0, 35.0, 60.0, 20.0), door_x=(2.0, 7.0),
-          arch=(2.0, 3.2, 2.2), stair_x=5.0, stair_width=1.0, steps=14) -> SampleScene:
+@dataclass(frozen=True)
+class House(Proportions):
+    """The two-storey house's proportions (metres, degrees): the keywords of :func:`house`."""
+
+    width: float = 10.0
+    depth: float = 8.0
+    storey: float = 2.6
+    slab: float = 0.2
+    wall: float = 0.3
+    inner: float = 0.15
+    row_depth: float = 5.0
+    split: float = 6.0
+    door_angles: tuple = (90.0, 35.0, 60.0, 20.0)
+    door_x: tuple = (2.0, 7.0)
+    arch: tuple = (2.0, 3.2, 2.2)
+    stair_x: float = 5.0
+    stair_width: float = 1.0
+    steps: int = 14
+
+
+def house(**params) -> SampleScene:
     """A two-storey house of six rooms and a staircase (see the module notes).
 
     Parameters
@@ -131,44 +150,41 @@ def house(*, width=10.0, depth=8.0, storey=2.6, slab=0.2, wall=0.3, inner=0.15, 
     >>> sorted(h.areas), round(narrowest(h), 2)
     (['bedroom_1', 'bedroom_2', 'hall', 'kitchen', 'landing', 'living'], 0.31)
     """
-    params = dict(width=width, depth=depth, storey=storey, slab=slab, wall=wall, inner=inner,
-                  row_depth=row_depth, split=split, door_angles=tuple(door_angles),
-                  door_x=tuple(door_x), arch=tuple(arch), stair_x=stair_x,
-                  stair_width=stair_width, steps=steps)
-    t, sx, sy = wall, width, depth
-    f0, f1 = slab, 2 * slab + storey                  # floor levels of the two storeys
-    sz = 3 * slab + 2 * storey
-    rise = (f1 - f0) / steps
+    p = House(**params)  # unknown names are refused here
+    t, sx, sy = p.wall, p.width, p.depth
+    f0, f1 = p.slab, 2 * p.slab + p.storey                  # floor levels of the two storeys
+    sz = 3 * p.slab + 2 * p.storey
+    rise = (f1 - f0) / p.steps
     run = 0.25
-    st_y0, st_y1, st_x1 = sy - t - stair_width, sy - t, stair_x + steps * run
-    slabs = [(0, slab), (f0 + storey, f1), (sz - slab, sz)]
+    st_y0, st_y1, st_x1 = sy - t - p.stair_width, sy - t, p.stair_x + p.steps * run
+    slabs = [(0, p.slab), (f0 + p.storey, f1), (sz - p.slab, sz)]
     holes, panes = _windows((sx, sy, sz), t, (f0, f1))
     boxes = _shell((sx, sy, sz), t, slabs, holes)
-    boxes.append(box((0, 0, 0), (sx, sy, slab)))
-    boxes.append(box((0, 0, sz - slab), (sx, sy, sz)))
+    boxes.append(box((0, 0, 0), (sx, sy, p.slab)))
+    boxes.append(box((0, 0, sz - p.slab), (sx, sy, sz)))
     mid = slabs[1]  # the middle floor, around the stair well
     boxes += [box((0, 0, mid[0]), (sx, st_y0, mid[1])),
-              box((0, st_y0, mid[0]), (stair_x, sy, mid[1])),
+              box((0, st_y0, mid[0]), (p.stair_x, sy, mid[1])),
               box((st_x1, st_y0, mid[0]), (sx, sy, mid[1])),
-              box((stair_x, st_y1, mid[0]), (st_x1, sy, mid[1]))]
-    yw0, yw1 = row_depth - inner / 2, row_depth + inner / 2
-    xs0, xs1 = split - inner / 2, split + inner / 2
-    rooms = _south_rooms(boxes, (sx, t, storey), (f0, f1), (yw0, yw1, xs0, xs1), door_x, door_angles, arch)
-    boxes += _stairs(stair_x, st_y0, f0, run, stair_width, rise, steps)
-    parts = (_part("walls", boxes[:-steps]), _part("stairs", boxes[-steps:]), _part("windows", panes))
-    rooms["hall"] = (_arr(t, yw1, f0), _arr(sx - t, sy - t, f0 + storey))
-    rooms["landing"] = (_arr(t, yw1, f1), _arr(sx - t, sy - t, f1 + storey))
-    passages = {f"door_{k}": (_arr(x, yw0 - DOOR_W * math.sin(math.radians(a)) - 0.05, z),
-                              _arr(x + DOOR_W, yw1, z + DOOR_H))
+              box((p.stair_x, st_y1, mid[0]), (st_x1, sy, mid[1]))]
+    yw0, yw1 = p.row_depth - p.inner / 2, p.row_depth + p.inner / 2
+    xs0, xs1 = p.split - p.inner / 2, p.split + p.inner / 2
+    rooms = _south_rooms(boxes, (sx, t, p.storey), (f0, f1), (yw0, yw1, xs0, xs1), p.door_x, p.door_angles, p.arch)
+    boxes += _stairs(p.stair_x, st_y0, f0, run, p.stair_width, rise, p.steps)
+    parts = (part("walls", boxes[:-p.steps]), part("stairs", boxes[-p.steps:]), part("windows", panes))
+    rooms["hall"] = (arr(t, yw1, f0), arr(sx - t, sy - t, f0 + p.storey))
+    rooms["landing"] = (arr(t, yw1, f1), arr(sx - t, sy - t, f1 + p.storey))
+    passages = {f"door_{k}": (arr(x, yw0 - DOOR_W * math.sin(math.radians(a)) - 0.05, z),
+                              arr(x + DOOR_W, yw1, z + DOOR_H))
                 for k, x, z, a in zip(("living", "kitchen", "bedroom_1", "bedroom_2"),
-                                      door_x * 2, (f0, f0, f1, f1), door_angles)}
-    passages["arch"] = (_arr(xs0, arch[0], f0), _arr(xs1, arch[1], f0 + arch[2]))
-    passages["stair_well"] = (_arr(stair_x, st_y0, mid[0]), _arr(st_x1, st_y1, mid[1]))
+                                      p.door_x * 2, (f0, f0, f1, f1), p.door_angles)}
+    passages["arch"] = (arr(xs0, p.arch[0], f0), arr(xs1, p.arch[1], f0 + p.arch[2]))
+    passages["stair_well"] = (arr(p.stair_x, st_y0, mid[0]), arr(st_x1, st_y1, mid[1]))
     points = {k: (lo + hi) / 2 for k, (lo, hi) in rooms.items()}
-    points["stairs"] = _arr(stair_x + 0.5, (st_y0 + st_y1) / 2, f0 + 1.5)
-    light = _arr(sx * 0.3, row_depth * 0.5, f1 + storey - 0.4)
+    points["stairs"] = arr(p.stair_x + 0.5, (st_y0 + st_y1) / 2, f0 + 1.5)
+    light = arr(sx * 0.3, p.row_depth * 0.5, f1 + p.storey - 0.4)
     scene = SampleScene(name="house", parts=parts, light=light,
-                        camera=_arr(t + 0.8, yw1 + 1.0, f0 + 1.6),
-                        camera_target=_arr(stair_x, (st_y0 + st_y1) / 2, f1),
-                        points=points, passages=passages, params=params, areas=rooms)
+                        camera=arr(t + 0.8, yw1 + 1.0, f0 + 1.6),
+                        camera_target=arr(p.stair_x, (st_y0 + st_y1) / 2, f1),
+                        points=points, passages=passages, params=asdict(p), areas=rooms)
     return replace(scene, narrowest_passage=narrowest(scene))

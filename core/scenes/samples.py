@@ -19,31 +19,13 @@ each scene's ``points`` / ``passages``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .parts import Proportions, arr, box, box_shell, part, rotated_box, table, wall_x, wall_y
+
 SAMPLE_NAMES = ("ajar_door", "corridor", "church")
-
-# Outward-facing triangles of a box whose corners are numbered by bits (x, y, z).
-_BOX_TRIS = np.array([
-    [0, 2, 3], [0, 3, 1],  # -z
-    [4, 5, 7], [4, 7, 6],  # +z
-    [0, 1, 5], [0, 5, 4],  # -y
-    [2, 6, 7], [2, 7, 3],  # +y
-    [0, 4, 6], [0, 6, 2],  # -x
-    [1, 3, 7], [1, 7, 5],  # +x
-], np.int32)
-
-
-@dataclass(frozen=True)
-class Part:
-    """One named mesh of a scene (one Blender object): world vertices (n, 3), triangles (m, 3)."""
-
-    name: str
-    vertices: np.ndarray = field(repr=False)
-    triangles: np.ndarray = field(repr=False)
-
 
 @dataclass(frozen=True)
 class SampleScene:
@@ -97,188 +79,144 @@ class SampleScene:
         return v.min(axis=0), v.max(axis=0)
 
 
-def box(lo, hi):
-    """Vertices (8, 3) and outward triangles (12, 3) of the axis-aligned box [lo, hi]."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    if np.any(hi <= lo):
-        raise ValueError(f"empty box {lo} - {hi}")
-    bits = np.array([[(c >> a) & 1 for a in range(3)] for c in range(8)], float)
-    return lo + bits * (hi - lo), _BOX_TRIS.copy()
+@dataclass(frozen=True)
+class AjarDoor(Proportions):
+    """The Ajar Door's proportions (metres, degrees): the keywords of :func:`ajar_door`."""
+
+    room_width: float = 7.2
+    main_depth: float = 6.8
+    back_depth: float = 4.4
+    height: float = 2.8
+    wall: float = 0.2
+    door_x: float = 3.0
+    door_width: float = 1.0
+    door_height: float = 2.0
+    door_angle_deg: float = 20.0
+    door_thickness: float = 0.05
+    table: bool = True
 
 
-def _merge(boxes):
-    vs, ts, base = [], [], 0
-    for v, t in boxes:
-        vs.append(v)
-        ts.append(t + base)
-        base += len(v)
-    return np.concatenate(vs), np.concatenate(ts).astype(np.int32)
-
-
-def _part(name, boxes):
-    v, t = _merge(boxes)
-    return Part(name, v, t)
-
-
-def _wall_x(x0, x1, y0, y1, z0, z1, holes=()):
-    """A wall spanning x in [x0, x1] (normal along y), with rectangular holes (xa, xb, za, zb)."""
-    out, x = [], x0
-    for xa, xb, za, zb in sorted(holes):
-        if xa > x:
-            out.append(box((x, y0, z0), (xa, y1, z1)))
-        if za > z0:
-            out.append(box((xa, y0, z0), (xb, y1, za)))
-        if zb < z1:
-            out.append(box((xa, y0, zb), (xb, y1, z1)))
-        x = xb
-    if x < x1:
-        out.append(box((x, y0, z0), (x1, y1, z1)))
-    return out
-
-
-def _wall_y(x0, x1, y0, y1, z0, z1, holes=()):
-    """A wall spanning y in [y0, y1] (normal along x), with holes (ya, yb, za, zb)."""
-    out = _wall_x(y0, y1, x0, x1, z0, z1, holes)
-    swapped = []
-    for v, t in out:
-        v = v[:, [1, 0, 2]]
-        swapped.append((v, t[:, [0, 2, 1]]))  # swapping two axes flips orientation
-    return swapped
-
-
-def _shell(size, t):
-    """Floor, ceiling and four outer walls of a box-shaped building, not overlapping."""
-    sx, sy, sz = size
-    return [
-        box((0, 0, 0), (sx, sy, t)),
-        box((0, 0, sz - t), (sx, sy, sz)),
-        box((0, 0, t), (sx, t, sz - t)),
-        box((0, sy - t, t), (sx, sy, sz - t)),
-        box((0, t, t), (t, sy - t, sz - t)),
-        box((sx - t, t, t), (sx, sy - t, sz - t)),
-    ]
-
-
-def _rotated_box(hinge, size, angle):
-    """A box of ``size`` with its -x, -y, -z corner at ``hinge``, rotated by ``angle`` about z."""
-    v, t = box((0, 0, 0), size)
-    c, s = math.cos(angle), math.sin(angle)
-    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    return v @ rot.T + np.asarray(hinge, float), t
-
-
-def _table(x0, y0, length, width, height, top=0.06, leg=0.08, floor=0.0):
-    x1, y1 = x0 + length, y0 + width
-    z_top = floor + height
-    legs = [box((x, y, floor), (x + leg, y + leg, z_top - top))
-            for x in (x0, x1 - leg) for y in (y0, y1 - leg)]
-    return legs + [box((x0, y0, z_top - top), (x1, y1, z_top))]
-
-
-def _arr(*xyz):
-    return np.array(xyz, float)
-
-
-def ajar_door(*, room_width=7.2, main_depth=6.8, back_depth=4.4, height=2.8, wall=0.2,
-              door_x=3.0, door_width=1.0, door_height=2.0, door_angle_deg=20.0,
-              door_thickness=0.05, table=True) -> SampleScene:
+def ajar_door(**params) -> SampleScene:
     """Two rooms joined by a slightly open door; light in the back room, camera in the main one.
 
     The door hinges on the back-room face of the dividing wall at ``x = door_x`` and opens by
     ``door_angle_deg`` into the back room, leaving a wedge-shaped gap whose narrowest width is
     about ``door_width * sin(door_angle)`` (0.34 m at 20 degrees) beside the far jamb.
     """
-    params = dict(room_width=room_width, main_depth=main_depth, back_depth=back_depth,
-                  height=height, wall=wall, door_x=door_x, door_width=door_width,
-                  door_height=door_height, door_angle_deg=door_angle_deg,
-                  door_thickness=door_thickness, table=table)
-    t = wall
-    sy = t + main_depth + t + back_depth + t
-    y_div = t + main_depth                      # dividing wall spans [y_div, y_div + t]
-    shell = _shell((room_width, sy, height), t)
-    div = _wall_x(t, room_width - t, y_div, y_div + t, t, height - t,
-                  holes=[(door_x, door_x + door_width, t, t + door_height)])
-    parts = [_part("walls", shell + div)]
-    angle = math.radians(door_angle_deg)
-    door = _rotated_box((door_x, y_div + t, t), (door_width - 0.02, door_thickness, door_height - 0.02),
+    p = AjarDoor(**params)  # unknown names are refused here
+    t = p.wall
+    sy = t + p.main_depth + t + p.back_depth + t
+    y_div = t + p.main_depth                      # dividing wall spans [y_div, y_div + t]
+    shell = box_shell((p.room_width, sy, p.height), t)
+    div = wall_x(t, p.room_width - t, y_div, y_div + t, t, p.height - t,
+                  holes=[(p.door_x, p.door_x + p.door_width, t, t + p.door_height)])
+    parts = [part("walls", shell + div)]
+    angle = math.radians(p.door_angle_deg)
+    door = rotated_box((p.door_x, y_div + t, t), (p.door_width - 0.02, p.door_thickness, p.door_height - 0.02),
                         angle)
-    parts.append(_part("door", [door]))
+    parts.append(part("door", [door]))
     tx, ty = 2.6, 2.5
-    if table:
-        parts.append(_part("table", _table(tx, ty, 1.8, 1.0, 0.58, floor=t)))
-    gap_lo = _arr(door_x + door_width * math.cos(angle) - 0.1, y_div - 0.05, t)
-    gap_hi = _arr(door_x + door_width + 0.05, y_div + t + door_width * math.sin(angle), t + door_height)
-    back_y = y_div + t + back_depth / 2
+    if p.table:
+        parts.append(part("table", table((tx, ty), (1.8, 1.0, 0.58), floor=t)))
+    gap_lo = arr(p.door_x + p.door_width * math.cos(angle) - 0.1, y_div - 0.05, t)
+    gap_hi = arr(p.door_x + p.door_width + 0.05, y_div + t + p.door_width * math.sin(angle), t + p.door_height)
+    back_y = y_div + t + p.back_depth / 2
     return SampleScene(
         name="ajar_door", parts=tuple(parts),
-        light=_arr(room_width / 2, back_y + 0.8, height - t - 0.3),
-        camera=_arr(room_width / 2, t + 0.8, 1.6),
-        camera_target=_arr(door_x + door_width / 2, y_div, 1.2),
+        light=arr(p.room_width / 2, back_y + 0.8, p.height - t - 0.3),
+        camera=arr(p.room_width / 2, t + 0.8, 1.6),
+        camera_target=arr(p.door_x + p.door_width / 2, y_div, 1.2),
         points={
-            "back_room": _arr(door_x + door_width + 1.2, back_y, 1.2),
-            "back_room_behind_door": _arr(room_width * 0.3, back_y, 1.4),
-            "main_room": _arr(room_width / 2, t + main_depth * 0.7, 1.5),
-            "under_table": _arr(tx + 0.9, ty + 0.5, t + 0.26),
-            "light": _arr(room_width / 2, back_y + 0.8, height - t - 0.3),
+            "back_room": arr(p.door_x + p.door_width + 1.2, back_y, 1.2),
+            "back_room_behind_door": arr(p.room_width * 0.3, back_y, 1.4),
+            "main_room": arr(p.room_width / 2, t + p.main_depth * 0.7, 1.5),
+            "under_table": arr(tx + 0.9, ty + 0.5, t + 0.26),
+            "light": arr(p.room_width / 2, back_y + 0.8, p.height - t - 0.3),
         },
         passages={"door_gap": (gap_lo, gap_hi),
-                  "doorway": (_arr(door_x, y_div, t),
-                              _arr(door_x + door_width, y_div + t + door_width * math.sin(angle)
-                                   + door_thickness, t + door_height)),
-                  "under_table": (_arr(tx, ty, t), _arr(tx + 1.8, ty + 1.0, t + 0.52))},
-        areas={"main_room": (_arr(t, t, t), _arr(room_width - t, y_div, height - t)),
-               "back_room": (_arr(t, y_div + t, t), _arr(room_width - t, sy - t, height - t)),
-               "under_table": (_arr(tx, ty, t), _arr(tx + 1.8, ty + 1.0, t + 0.52))},
-        params=params, narrowest_passage=door_width * math.sin(angle))
+                  "doorway": (arr(p.door_x, y_div, t),
+                              arr(p.door_x + p.door_width, y_div + t + p.door_width * math.sin(angle)
+                                   + p.door_thickness, t + p.door_height)),
+                  "under_table": (arr(tx, ty, t), arr(tx + 1.8, ty + 1.0, t + 0.52))},
+        areas={"main_room": (arr(t, t, t), arr(p.room_width - t, y_div, p.height - t)),
+               "back_room": (arr(t, y_div + t, t), arr(p.room_width - t, sy - t, p.height - t)),
+               "under_table": (arr(tx, ty, t), arr(tx + 1.8, ty + 1.0, t + 0.52))},
+        params=asdict(p), narrowest_passage=p.door_width * math.sin(angle))
 
 
-def corridor(*, hall_length=12.0, hall_depth=7.6, hall_height=4.6, corridor_width=1.8,
-             corridor_height=2.4, wall=0.2, divider=0.3, exit_width=0.6, exit_height=2.0,
-             exits=(3.0, 6.0, 9.0)) -> SampleScene:
+@dataclass(frozen=True)
+class Corridor(Proportions):
+    """The corridor scene's proportions (metres): the keywords of :func:`corridor`."""
+
+    hall_length: float = 12.0
+    hall_depth: float = 7.6
+    hall_height: float = 4.6
+    corridor_width: float = 1.8
+    corridor_height: float = 2.4
+    wall: float = 0.2
+    divider: float = 0.3
+    exit_width: float = 0.6
+    exit_height: float = 2.0
+    exits: tuple = (3.0, 6.0, 9.0)
+
+
+def corridor(**params) -> SampleScene:
     """A long, low corridor beside a large hall, joined to it only by narrow exits.
 
     The corridor runs along x; its ceiling is a solid slab from ``corridor_height`` up to the
     hall's ceiling. ``exits`` are the x centres (measured from the inner west wall) of the
     doorways in the dividing wall.
     """
-    params = dict(hall_length=hall_length, hall_depth=hall_depth, hall_height=hall_height,
-                  corridor_width=corridor_width, corridor_height=corridor_height, wall=wall,
-                  divider=divider, exit_width=exit_width, exit_height=exit_height,
-                  exits=tuple(exits))
-    t = wall
-    sx = t + hall_length + t
-    y_div = t + hall_depth
-    y_cor = y_div + divider
-    sy = y_cor + corridor_width + t
-    sz = t + hall_height + t
-    shell = _shell((sx, sy, sz), t)
-    holes = [(t + c - exit_width / 2, t + c + exit_width / 2, t, t + exit_height) for c in exits]
-    div = _wall_x(t, sx - t, y_div, y_cor, t, sz - t, holes)
-    slab = [box((t, y_cor, t + corridor_height), (sx - t, sy - t, sz - t))]
-    parts = (_part("walls", shell + div + slab),)
-    cy = y_cor + corridor_width / 2
-    passages = {f"exit_{i + 1}": (_arr(h[0], y_div, t), _arr(h[1], y_cor, h[3]))
+    p = Corridor(**params)  # unknown names are refused here
+    t = p.wall
+    sx = t + p.hall_length + t
+    y_div = t + p.hall_depth
+    y_cor = y_div + p.divider
+    sy = y_cor + p.corridor_width + t
+    sz = t + p.hall_height + t
+    shell = box_shell((sx, sy, sz), t)
+    holes = [(t + c - p.exit_width / 2, t + c + p.exit_width / 2, t, t + p.exit_height) for c in p.exits]
+    div = wall_x(t, sx - t, y_div, y_cor, t, sz - t, holes)
+    slab = [box((t, y_cor, t + p.corridor_height), (sx - t, sy - t, sz - t))]
+    parts = (part("walls", shell + div + slab),)
+    cy = y_cor + p.corridor_width / 2
+    passages = {f"exit_{i + 1}": (arr(h[0], y_div, t), arr(h[1], y_cor, h[3]))
                 for i, h in enumerate(holes)}
     return SampleScene(
         name="corridor", parts=parts,
-        light=_arr(sx / 2, t + hall_depth * 0.4, sz - t - 0.6),
-        camera=_arr(t + 0.6, cy, 1.6),
-        camera_target=_arr(sx - t, cy, 1.4),
+        light=arr(sx / 2, t + p.hall_depth * 0.4, sz - t - 0.6),
+        camera=arr(t + 0.6, cy, 1.6),
+        camera_target=arr(sx - t, cy, 1.4),
         points={
-            "corridor": _arr(t + (exits[0] + exits[1]) / 2, y_cor + corridor_width - 0.3, 1.2),
-            "corridor_mid": _arr(t + exits[1] + 1.5, cy, 1.2),
-            "hall": _arr(sx / 2, t + hall_depth / 2, 2.0),
-            "light": _arr(sx / 2, t + hall_depth * 0.4, sz - t - 0.6),
+            "corridor": arr(t + (p.exits[0] + p.exits[1]) / 2, y_cor + p.corridor_width - 0.3, 1.2),
+            "corridor_mid": arr(t + p.exits[1] + 1.5, cy, 1.2),
+            "hall": arr(sx / 2, t + p.hall_depth / 2, 2.0),
+            "light": arr(sx / 2, t + p.hall_depth * 0.4, sz - t - 0.6),
         },
         passages=passages,
-        areas={"hall": (_arr(t, t, t), _arr(sx - t, y_div, sz - t)),
-               "corridor": (_arr(t, y_cor, t), _arr(sx - t, sy - t, t + corridor_height))},
-        params=params, narrowest_passage=exit_width)
+        areas={"hall": (arr(t, t, t), arr(sx - t, y_div, sz - t)),
+               "corridor": (arr(t, y_cor, t), arr(sx - t, sy - t, t + p.corridor_height))},
+        params=asdict(p), narrowest_passage=p.exit_width)
 
 
-def church(*, length=20.0, nave_width=5.6, aisle_width=2.8, nave_height=8.0, aisle_height=4.0,
-           wall=0.2, column=0.5, column_spacing=2.0, chapel_length=2.8, arch_width=1.0,
-           arch_height=2.6) -> SampleScene:
+@dataclass(frozen=True)
+class Church(Proportions):
+    """The church's proportions (metres): the keywords of :func:`church`."""
+
+    length: float = 20.0
+    nave_width: float = 5.6
+    aisle_width: float = 2.8
+    nave_height: float = 8.0
+    aisle_height: float = 4.0
+    wall: float = 0.2
+    column: float = 0.5
+    column_spacing: float = 2.0
+    chapel_length: float = 2.8
+    arch_width: float = 1.0
+    arch_height: float = 2.6
+
+
+def church(**params) -> SampleScene:
     """A tall nave between two low side aisles behind rows of columns, and a chapel.
 
     The columns stand on the aisle/nave boundary every ``column_spacing`` metres; above the
@@ -286,59 +224,56 @@ def church(*, length=20.0, nave_width=5.6, aisle_width=2.8, nave_height=8.0, ais
     closes the east end of the south aisle behind a wall with one narrow arch, and a solid wall
     separates it from the nave.
     """
-    params = dict(length=length, nave_width=nave_width, aisle_width=aisle_width,
-                  nave_height=nave_height, aisle_height=aisle_height, wall=wall, column=column,
-                  column_spacing=column_spacing, chapel_length=chapel_length,
-                  arch_width=arch_width, arch_height=arch_height)
-    t = wall
-    c = column
-    sx = t + length + t
-    sy = t + aisle_width + c + nave_width + c + aisle_width + t
-    sz = t + nave_height + t
-    ys0, ys1 = t + aisle_width, t + aisle_width + c            # south column line
-    yn0, yn1 = ys1 + nave_width, ys1 + nave_width + c          # north column line
-    za = t + aisle_height
-    boxes = _shell((sx, sy, sz), t)
+    p = Church(**params)  # unknown names are refused here
+    t = p.wall
+    c = p.column
+    sx = t + p.length + t
+    sy = t + p.aisle_width + c + p.nave_width + c + p.aisle_width + t
+    sz = t + p.nave_height + t
+    ys0, ys1 = t + p.aisle_width, t + p.aisle_width + c            # south column line
+    yn0, yn1 = ys1 + p.nave_width, ys1 + p.nave_width + c          # north column line
+    za = t + p.aisle_height
+    boxes = box_shell((sx, sy, sz), t)
     # aisle roofs + clerestory walls, spanning the column lines
     boxes.append(box((t, t, za), (sx - t, ys1, sz - t)))
     boxes.append(box((t, yn0, za), (sx - t, sy - t, sz - t)))
-    x_chapel = sx - t - chapel_length                           # chapel occupies [x_chapel, sx - t]
+    x_chapel = sx - t - p.chapel_length                           # chapel occupies [x_chapel, sx - t]
     cols = []
-    x = t + column_spacing
+    x = t + p.column_spacing
     while x + c / 2 < x_chapel - t - 0.3:
         cols.append(box((x - c / 2, ys0, t), (x + c / 2, ys1, za)))
-        x += column_spacing
-    x = t + column_spacing
+        x += p.column_spacing
+    x = t + p.column_spacing
     while x + c / 2 < sx - t - 0.3:
         cols.append(box((x - c / 2, yn0, t), (x + c / 2, yn1, za)))
-        x += column_spacing
-    ym = t + aisle_width / 2
-    chapel = _wall_y(x_chapel - t, x_chapel, t, ys0, t, za,
-                     holes=[(ym - arch_width / 2, ym + arch_width / 2, t, t + arch_height)])
+        x += p.column_spacing
+    ym = t + p.aisle_width / 2
+    chapel = wall_y(x_chapel - t, x_chapel, t, ys0, t, za,
+                     holes=[(ym - p.arch_width / 2, ym + p.arch_width / 2, t, t + p.arch_height)])
     chapel.append(box((x_chapel - t, ys0, t), (sx - t, ys1, za)))   # chapel / nave wall
-    parts = (_part("walls", boxes + chapel), _part("columns", cols))
+    parts = (part("walls", boxes + chapel), part("columns", cols))
     yc = (ys1 + yn0) / 2
     return SampleScene(
         name="church", parts=parts,
-        light=_arr((x_chapel + sx - t) / 2, ym, za - 0.6),
-        camera=_arr(t + 1.0, yc, 1.7),
-        camera_target=_arr(sx - t, yc, 3.0),
+        light=arr((x_chapel + sx - t) / 2, ym, za - 0.6),
+        camera=arr(t + 1.0, yc, 1.7),
+        camera_target=arr(sx - t, yc, 3.0),
         points={
-            "nave": _arr(sx / 2, yc, 2.0),
-            "south_aisle": _arr(sx / 2, ym, 1.5),
-            "north_aisle": _arr(sx / 2, yn1 + aisle_width / 2, 1.5),
-            "chapel": _arr((x_chapel + sx - t) / 2, ym, 1.5),
-            "light": _arr((x_chapel + sx - t) / 2, ym, za - 0.6),
+            "nave": arr(sx / 2, yc, 2.0),
+            "south_aisle": arr(sx / 2, ym, 1.5),
+            "north_aisle": arr(sx / 2, yn1 + p.aisle_width / 2, 1.5),
+            "chapel": arr((x_chapel + sx - t) / 2, ym, 1.5),
+            "light": arr((x_chapel + sx - t) / 2, ym, za - 0.6),
         },
-        passages={"chapel_arch": (_arr(x_chapel - t, ym - arch_width / 2, t),
-                                  _arr(x_chapel, ym + arch_width / 2, t + arch_height)),
-                  "south_columns": (_arr(t, ys0, t), _arr(x_chapel - t, ys1, za)),
-                  "north_columns": (_arr(t, yn0, t), _arr(sx - t, yn1, za))},
-        areas={"nave": (_arr(t, ys1, t), _arr(sx - t, yn0, sz - t)),
-               "south_aisle": (_arr(t, t, t), _arr(x_chapel - t, ys0, za)),
-               "north_aisle": (_arr(t, yn1, t), _arr(sx - t, sy - t, za)),
-               "chapel": (_arr(x_chapel, t, t), _arr(sx - t, ys0, za))},
-        params=params, narrowest_passage=min(arch_width, column_spacing - column))
+        passages={"chapel_arch": (arr(x_chapel - t, ym - p.arch_width / 2, t),
+                                  arr(x_chapel, ym + p.arch_width / 2, t + p.arch_height)),
+                  "south_columns": (arr(t, ys0, t), arr(x_chapel - t, ys1, za)),
+                  "north_columns": (arr(t, yn0, t), arr(sx - t, yn1, za))},
+        areas={"nave": (arr(t, ys1, t), arr(sx - t, yn0, sz - t)),
+               "south_aisle": (arr(t, t, t), arr(x_chapel - t, ys0, za)),
+               "north_aisle": (arr(t, yn1, t), arr(sx - t, sy - t, za)),
+               "chapel": (arr(x_chapel, t, t), arr(sx - t, ys0, za))},
+        params=asdict(p), narrowest_passage=min(p.arch_width, p.column_spacing - p.column))
 
 
 _BUILDERS = {"ajar_door": ajar_door, "corridor": corridor, "church": church}

@@ -105,6 +105,8 @@ def test_made_under_a_sky_texture_and_an_hdri(world):
     scene = S.build(sd.daylit(), world=world)
     kinds = {n.type for n in scene.world.node_tree.nodes}
     assert {"sky": "TEX_SKY", "hdri": "TEX_ENVIRONMENT"}[world] in kinds
+    # no sun is meant to be seen in the Sky Texture: its disc is off, so Cycles aims no samples at it
+    assert not any(n.sun_disc for n in scene.world.node_tree.nodes if n.type == "TEX_SKY")
     objs, _ = LP.make_light_portals(bpy.context, scene)
     assert len(objs) == len(sd.EXTERIOR["daylit"]) and all(o.data.cycles.is_portal for o in objs)
 
@@ -235,7 +237,7 @@ def test_a_glazed_window_is_an_opening(shader):
     the pane out and finds the window; with it off the pane closes the room and nothing is made."""
     from bench import light_portals_room as room
 
-    sample = room.issue_room()
+    sample = room.one_window_room()
     scene = S.build(sample, world="uniform")
     c, n, u, v = sd.passage_rectangle(sample, "window")
     half = np.abs(u) + np.abs(v)
@@ -256,3 +258,115 @@ def test_a_glazed_window_is_an_opening(shader):
     assert _names() == before
     bpy.ops.openportals.extract()
     assert scene.openportals.stats["see_through"] == ""
+
+
+def _state():
+    """Every object's name, visibility, transform and materials, and the lights and collections."""
+    obs = {o.name: (o.visible_shadow, o.visible_camera, o.visible_diffuse, o.visible_glossy, o.visible_transmission,
+                    o.visible_volume_scatter, o.hide_render, o.hide_viewport, tuple(map(tuple, o.matrix_world)),
+                    tuple(s.material.name if s.material else "" for s in o.material_slots))
+           for o in bpy.data.objects}
+    return obs, _names()
+
+
+def test_letting_light_through_glass_is_one_undo_step_and_reported(capfd):
+    """The option turns off Shadow ray visibility on the pane the warning names and nothing else;
+    the report says so; one Undo gives back the scene exactly (no portal, the pane as it was)."""
+    from bench import light_portals_room as room
+
+    sample = room.one_window_room()
+    scene = S.build(sample, world="uniform")
+    c, n, u, v = sd.passage_rectangle(sample, "window")
+    half = np.abs(u) + np.abs(v)
+    _pane(scene, c - half - [0, 0.11, 0], c + half - [0, 0.09, 0], "ShaderNodeBsdfGlass")
+    assert bpy.ops.openportals.light_portals() == {"FINISHED"}            # off by default: the pane stays
+    assert bpy.data.objects["Pane"].visible_shadow and "Pane" in LP.glass_note(scene)
+    LP.remove_light_portals()
+    before = _state()
+    bpy.ops.ed.undo_push(message="before")
+    capfd.readouterr()
+    assert bpy.ops.openportals.light_portals(through_glass=True) == {"FINISHED"}
+    out = capfd.readouterr().out
+    after = _state()
+    assert len(_portal_objects()) == 1 and not bpy.data.objects["Pane"].visible_shadow
+    changed = {k for k in before[0] if before[0][k] != after[0][k]}
+    assert changed == {"Pane"} and after[0]["Pane"][1:] == before[0]["Pane"][1:]   # the shadow flag alone
+    assert LP.glass_note(scene) == ""
+    assert "Shadow ray visibility turned off on 1 see-through object (Pane)" in out
+    # Blender pushes an undo-flagged operator's step when it is run from the interface; run
+    # from Python in the background it is not, so the step the interface would make is pushed here
+    # (after the operator, before anything else: all its changes are in that one step).
+    bpy.ops.ed.undo_push(message="Make Light Portals")
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    assert _state() == before
+
+
+def test_one_thread_renders_run_on_one_core():
+    """Every thread of the process on one core while a one-thread render runs, as before after."""
+    import os
+
+    before = os.sched_getaffinity(0)
+    with S.one_core(1):
+        masks = {frozenset(os.sched_getaffinity(int(t))) for t in os.listdir("/proc/self/task")}
+        assert masks == {frozenset({min(before)})}
+    with S.one_core(2):
+        assert os.sched_getaffinity(0) == before
+    assert os.sched_getaffinity(0) == before
+
+
+def _sun_module():
+    import importlib
+
+    return importlib.import_module(LP.__name__.rpartition(".")[0] + ".sun")
+
+
+def test_a_sun_in_the_image_is_reported_and_made_a_lamp_in_one_undo_step(capfd):
+    """Under the benchmark's HDRI the report names its sun; Sun as a Lamp makes a Sun lamp aimed at
+    it and points the world at a copy of the image without it; one Undo gives back the scene."""
+    sun_mod = _sun_module()
+    scene = S.build(sd.daylit(), world="hdri")
+    found = sun_mod.world_sun(scene)
+    assert found.kind == "image" and np.degrees(np.arccos(found.found.direction @ S.SUN)) < 0.5
+    capfd.readouterr()
+    assert bpy.ops.openportals.light_portals() == {"FINISHED"}                  # made, but not silently
+    assert "has a sun" in capfd.readouterr().out
+    env = next(n for n in scene.world.node_tree.nodes if n.type == "TEX_ENVIRONMENT")
+    image = env.image.name
+    before = _state(), image, sorted(i.name for i in bpy.data.images)
+    bpy.ops.ed.undo_push(message="before")
+    assert bpy.ops.openportals.light_portals(sun_lamp=True) == {"FINISHED"}
+    out = capfd.readouterr().out
+    lamp = bpy.data.objects[sun_mod.LAMP]
+    up = np.array(lamp.matrix_world)[:3, 2]
+    assert lamp.data.type == "SUN" and np.degrees(np.arccos(up @ S.SUN / np.linalg.norm(up))) < 0.5
+    assert lamp.data.energy * max(lamp.data.color) == pytest.approx(10.0, rel=0.1)   # the disc's irradiance
+    assert env.image.name != image and sun_mod.world_sun(scene) is None
+    assert sun_mod.core_sun.find_sun(sun_mod.image_pixels(bpy.data.images[image])) is not None  # the user's image
+    assert f"Sun lamp '{sun_mod.LAMP}'" in out and f"'{env.image.name}'" in out
+    bpy.ops.ed.undo_push(message="Make Light Portals")  # the step the interface pushes (see the glass test)
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    env = next(n for n in bpy.context.scene.world.node_tree.nodes if n.type == "TEX_ENVIRONMENT")
+    assert (_state(), env.image.name, sorted(i.name for i in bpy.data.images)) == before
+
+
+def test_a_sky_textures_sun_disc_is_reported():
+    sun_mod = _sun_module()
+    scene = S.build(sd.daylit(), world="sky")
+    assert sun_mod.world_sun(scene) is None                                   # the sample sky: no disc
+    sky = next(n for n in scene.world.node_tree.nodes if n.type == "TEX_SKY")
+    sky.sky_type, sky.sun_disc = "MULTIPLE_SCATTERING", True
+    found = sun_mod.world_sun(scene)
+    assert found.kind == "sky" and "draws a sun disc" in sun_mod.sun_note(found)
+
+
+def test_one_portal_per_wall_is_one_undo_step_and_reported(daylit, capfd):
+    bpy.context.view_layer.update()  # the camera's world matrix as evaluated, as after an undo
+    before = _state()
+    bpy.ops.ed.undo_push(message="before")
+    capfd.readouterr()
+    assert bpy.ops.openportals.light_portals(merge_walls=True) == {"FINISHED"}
+    assert "3 light portals (one per wall)" in capfd.readouterr().out
+    assert len(_portal_objects()) == len(sd.EXTERIOR["daylit"]) - 1         # the south wall's two windows: one
+    bpy.ops.ed.undo_push(message="Make Light Portals")  # the step the interface pushes (see the glass test)
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    assert _state() == before

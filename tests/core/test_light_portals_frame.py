@@ -1,4 +1,4 @@
-"""Light portals of a building turned about z (core/lights/frame.py, core/lighting.py).
+"""Light portals of a building turned about z (core/lights/frame.py, core/lights/pipeline.py).
 
 The oracle: the generator's exact rectangles, turned with the mesh. Measured square to the
 world's axes, a turned building's openings are not found (the test below shows it); measured in
@@ -11,18 +11,18 @@ import numpy as np
 import pytest
 
 import core
-import core.lighting
+import core.lights.pipeline
 from bench import light_portals_room as room
 from core.lights import turn, wall_frame
 from core.scenes import daylit as sd
-from core.scenes.samples import _merge, box
+from core.scenes.parts import box, merge_boxes
 
 EXACT = 0.02  # voxels
 
 
 def _samples():
     return [(sd.daylit(), sd.EXTERIOR["daylit"]), (sd.ajar_door_to_sky(), sd.EXTERIOR["ajar_door_to_sky"]),
-            (room.issue_room(), room.EXTERIOR)]
+            (room.one_window_room(), room.EXTERIOR)]
 
 
 def _square(deg):
@@ -52,7 +52,7 @@ def test_wall_frame_is_zero_without_walls_or_without_one_direction():
     quads = [[i, (i + 1) % 36, 36 + (i + 1) % 36, 36 + i] for i in range(36)]
     tris = [[q[0], q[1], q[2]] for q in quads] + [[q[0], q[2], q[3]] for q in quads]
     assert wall_frame(ring, tris) == 0.0
-    s = room.issue_room()   # walls off square by less than 0.01 degree count as square
+    s = room.one_window_room()   # walls off square by less than 0.01 degree count as square
     assert wall_frame(s.vertices @ turn(np.radians(0.005)).T, s.triangles) == 0.0
     assert wall_frame(s.vertices @ turn(np.radians(0.02)).T, s.triangles) != 0.0
 
@@ -90,7 +90,7 @@ def test_turned_openings_are_the_turned_generator_rectangles(deg, resolution):
 
 
 def test_square_scenes_take_the_world_axes_and_settings_follow_the_turn():
-    s = room.issue_room()
+    s = room.one_window_room()
     st = core.Settings(resolution=96)
     square = core.extract_light_portals(s.vertices, s.triangles, st)
     direct = core.light_portals(core.extract(s.vertices, s.triangles, st.replace(border="empty")).analysis,
@@ -108,13 +108,13 @@ def test_square_scenes_take_the_world_axes_and_settings_follow_the_turn():
 
 
 def test_extract_light_portals_doctest_runs():
-    assert doctest.testmod(core.lighting).failed == 0
+    assert doctest.testmod(core.lights.pipeline).failed == 0
 
 
 def test_a_closed_turned_box_has_no_opening():
     parts = [box((0, 0, 0), (4, 3, 0.2)), box((0, 0, 2.8), (4, 3, 3.0)), box((0, 0, 0.2), (4, 0.2, 2.8)),
              box((0, 2.8, 0.2), (4, 3, 2.8)), box((0, 0.2, 0.2), (0.2, 2.8, 2.8)), box((3.8, 0.2, 0.2), (4, 2.8, 2.8))]
-    v, t = _merge(parts)
+    v, t = merge_boxes(parts)
     v = v @ turn(np.radians(20.0)).T
     lp = core.extract_light_portals(v, t, core.Settings(resolution=64))
     assert lp.exterior == () and lp.interior == ()

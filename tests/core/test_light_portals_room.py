@@ -1,4 +1,4 @@
-"""The benchmark's room of issue 9 (bench/light_portals_room.py): its one window is found and fitted.
+"""The benchmark's one-window room (bench/light_portals_room.py): its one window is found and fitted.
 
 The oracle is the generator's exact window rectangle (``passages["window"]``), as for the daylit
 samples in test_light_portals.py: centre and every edge within one voxel, the normal into the room.
@@ -15,7 +15,7 @@ from core.scenes import daylit as sd
 
 @pytest.mark.parametrize("resolution", [64, 128])
 def test_the_window_is_found_within_a_voxel(resolution):
-    sample = room.issue_room()
+    sample = room.one_window_room()
     grid = core.voxelize(sample.vertices, sample.triangles, resolution=resolution)
     lp = core.light_portals(core.analyze(grid, border="empty"))
     vs = grid.voxel_size
@@ -32,7 +32,7 @@ def test_the_window_is_found_within_a_voxel(resolution):
 
 
 def test_the_issue_numbers_and_not_a_registered_sample():
-    sample = room.issue_room()
+    sample = room.one_window_room()
     lo, hi = sample.areas["room"]
     assert np.allclose(hi - lo, [6.0, 4.0, 3.0])                  # the issue's room, inside
     _, _, u, v = sd.passage_rectangle(sample, "window")

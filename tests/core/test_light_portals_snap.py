@@ -12,7 +12,7 @@ import pytest
 import core
 from bench import light_portals_room as room
 from core.scenes import daylit as sd
-from core.scenes.samples import _merge, box
+from core.scenes.parts import box, merge_boxes
 
 EXACT = 0.02  # voxels: float32 rays on a unit-scaled copy of the scene, far below a voxel
 
@@ -24,7 +24,7 @@ def _bounds(r):
 
 def _scenes():
     return [(sd.daylit(), sd.EXTERIOR["daylit"]), (sd.ajar_door_to_sky(), sd.EXTERIOR["ajar_door_to_sky"]),
-            (room.issue_room(), room.EXTERIOR)]
+            (room.one_window_room(), room.EXTERIOR)]
 
 
 def _fit(sample, resolution, shift, offset):
@@ -102,7 +102,7 @@ def test_a_shaft_is_snapped_at_its_mouth():
     for lo, hi in (((stack[0], stack[2]), (stack[1], y0)), ((stack[0], y1), (stack[1], stack[3])),
                    ((stack[0], y0), (x0, y1)), ((x1, y0), (stack[1], y1))):
         parts.append(box((lo[0], lo[1], sz), (hi[0], hi[1], sz + 1.0)))                 # the chimney
-    v, tri = _merge(parts)
+    v, tri = merge_boxes(parts)
     grid = core.voxelize(v, tri, resolution=96)
     res = core.analyze(grid, border="empty")
     lp = core.light_portals(res, mesh=(v, tri))

@@ -1,0 +1,60 @@
+"""Light portals under an HDRI with a sun: none, the product's portals, and the portals with Sun as a Lamp.
+
+    .venv/bin/python bench/light_portals_sun.py [--samples 32] [--reference 256] [--seeds 2]
+
+The daylit room under the benchmark's HDRI (a 2-degree sun of irradiance 10 over a sky of 2.5), one
+render thread, 48 x 36 pixels. Sun as a Lamp replaces the image's sun by a Sun lamp of the same
+irradiance and width, so its converged image is not quite the HDRI's (a lamp and a disc of pixels
+differ a little): each variant is scored against a long reference of its own scene (no portals),
+and the error also relative to that reference's mean. Prints the RMSE, the CPU seconds and the
+ratios against no portals at equal samples and at equal time, sqrt(MSE_none * CPU_none / (MSE_x * CPU_x)).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+import bpy
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from bench import light_portals_scene as S  # noqa: E402  (loads the extension as the package openportals)
+from core.scenes import daylit as sd  # noqa: E402
+
+LP = importlib.import_module("openportals.openportals_addon.light_portals")  # the installed extension's
+SUN = importlib.import_module("openportals.openportals_addon.sun")
+SIZE = (48, 36)
+
+
+def score(scene, a, variants):
+    """{name: (RMSE, spread, CPU s, reference mean)} of ``variants`` (name, portals on) against one reference."""
+    coll = bpy.data.collections.get(LP.COLLECTION)
+    coll.hide_render = True
+    ref, *_ = S.render(scene, a.reference, seed=99, size=SIZE)
+    rows = {}
+    for name, portals in variants:
+        coll.hide_render = not portals
+        rows[name] = (*S.scored(scene, a.samples, a.seeds, ref, SIZE), float(ref.mean()))
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=32)
+    ap.add_argument("--reference", type=int, default=256)
+    ap.add_argument("--seeds", type=int, default=2)
+    a = ap.parse_args(argv)
+    scene = S.build(sd.daylit(), world="hdri")
+    LP.make_light_portals(bpy.context, scene)
+    rows = score(scene, a, (("none", False), ("portals", True)))
+    SUN.sun_as_lamp(scene, SUN.world_sun(scene))
+    rows.update(score(scene, a, (("none, Sun as a Lamp", False), ("portals, Sun as a Lamp", True))))
+    S.print_relative(a.samples, a.seeds, rows)
+
+
+if __name__ == "__main__":
+    main()
