@@ -11,17 +11,18 @@ import json
 import numpy as np
 
 SCHEMA = "openportals.region-graph"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: "polygons" are the portals' simple polygons (any corner count), not rectangles
 
 
 def region_graph_dict(extraction):
     """The JSON sidecar as a dict (see docs/addon.md, "Export schema")."""
     g = extraction.grid
     vs = g.voxel_size
-    pp = extraction.portal_polygons
+    ng = extraction.portal_ngons
+    rings = np.split(np.round(ng.vertices, 9), np.cumsum(ng.sizes)[:-1]) if len(ng) else []
     portals = []
     for i, p in enumerate(extraction.portals):
-        sel = pp.group == i
+        sel = np.flatnonzero(ng.group == i)
         portals.append({
             "id": i,
             "name": portal_name(p.regions),
@@ -32,8 +33,8 @@ def region_graph_dict(extraction):
             "normal": [float(x) for x in p.normal],
             "passage_radius": int(p.passage_radius),
             "passage_radius_world": float(p.passage_radius) * vs,
-            "polygons": np.round(pp.corners[sel], 9).tolist(),
-            "polygon_axes": pp.axis[sel].astype(int).tolist(),
+            "polygons": [rings[j].tolist() for j in sel],
+            "polygon_axes": ng.axis[sel].astype(int).tolist(),
         })
     regions = [{
         "label": int(r.label),

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import cc3d
 import numpy as np
 
-from .polygons import _rectangles, _uv, merge_unit_squares
+from .polygons import face_uv, merge_unit_squares, rectangles
 
 
 @dataclass(frozen=True)
@@ -37,30 +37,49 @@ class NGons:
         return int(self.sizes.shape[0])
 
 
-def _trace(squares):
-    """The boundary of a 4-connected set of unit squares as one counter-clockwise loop of
-    corners (collinear corners dropped), or None if it has a hole or a pinch (two squares
-    touching only at a corner), which one simple polygon cannot represent."""
-    nxt = {}
-    for (u, v) in squares:
-        for a, b, nb in (((u, v), (u + 1, v), (u, v - 1)), ((u + 1, v), (u + 1, v + 1), (u + 1, v)),
-                         ((u + 1, v + 1), (u, v + 1), (u, v + 1)), ((u, v + 1), (u, v), (u - 1, v))):
-            if nb not in squares:
-                if a in nxt:
-                    return None  # pinch: two boundary edges leave one corner
-                nxt[a] = b
-    start = min(nxt)
-    loop, p = [start], nxt[start]
-    while p != start:
-        loop.append(p)
-        p = nxt[p]
-    if len(loop) != len(nxt):
+_EDGES = (((0, -1), (0, 0), (1, 0)), ((1, 0), (1, 0), (1, 1)),  # (beside, start corner, end corner)
+          ((0, 1), (1, 1), (0, 1)), ((-1, 0), (0, 1), (0, 0)))     # of a square's edges, counter-clockwise
+
+
+def _trace(u, v):
+    """The boundary of a 4-connected set of unit squares at ``(u, v)`` as one counter-clockwise
+    loop of corners (collinear corners dropped), or None if it has a hole or a pinch (two squares
+    touching only at a corner), which one simple polygon cannot represent. The loop starts at its
+    smallest corner (by u, then v)."""
+    u = np.asarray(u, np.int64)
+    v = np.asarray(v, np.int64)
+    u0, v0 = int(u.min()), int(v.min())
+    x, y = u - u0 + 1, v - v0 + 1
+    span = int(y.max()) + 2
+    img = np.zeros((int(x.max()) + 2, span), bool)
+    img[x, y] = True
+    # each edge of a square where the square beside it is empty, as the keys of its two corners
+    # (corner (i, j) is the key (i - u0) * span + (j - v0))
+    base = x * span + y - span - 1
+    starts, ends = [], []
+    for (du, dv), (a0, a1), (b0, b1) in _EDGES:
+        free = base[~img[x + du, y + dv]]
+        starts.append(free + (a0 * span + a1))
+        ends.append(free + (b0 * span + b1))
+    start, end = np.concatenate(starts), np.concatenate(ends)
+    order = np.argsort(start, kind="stable")
+    ordered = start[order]
+    if (ordered[1:] == ordered[:-1]).any():
+        return None  # pinch: two boundary edges leave one corner
+    succ = order[np.searchsorted(ordered, end)].tolist()  # the edge that leaves each edge's end
+    first = int(order[0])
+    loop, i = [first], succ[first]
+    while i != first:
+        loop.append(i)
+        i = succ[i]
+    if len(loop) != len(start):
         return None  # more than one loop: a hole
-    n = len(loop)
-    keep = [p for i, p in enumerate(loop)
-            if (p[0] - loop[i - 1][0]) * (loop[(i + 1) % n][1] - p[1])
-            != (p[1] - loop[i - 1][1]) * (loop[(i + 1) % n][0] - p[0])]
-    return np.array(keep)
+    key = start[loop]
+    ring = np.stack([key // span + u0, key % span + v0], 1)
+    prev, after = np.roll(ring, 1, axis=0), np.roll(ring, -1, axis=0)
+    turn = ((ring[:, 0] - prev[:, 0]) * (after[:, 1] - ring[:, 1])
+            != (ring[:, 1] - prev[:, 1]) * (after[:, 0] - ring[:, 0]))
+    return ring[turn]
 
 
 def _rings_to_world(rings, a, pl, nm, origin_scale):
@@ -78,20 +97,18 @@ def _rings_to_world(rings, a, pl, nm, origin_scale):
     return out
 
 
-def _shoelace(ring):
-    x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * abs(float(x @ np.r_[y[1:], y[:1]] - y @ np.r_[x[1:], x[:1]]))
-
-
-def ngons_from_squares(key, u, v, axis, plane, normal, group, origin, voxel_size) -> NGons:
+def ngons_from_squares(key, u, v, squares, frame) -> NGons:
     """Merge unit squares into as few simple polygons as planes and topology allow.
 
     Squares sharing ``key`` (one plane of one group) are split into 4-connected components;
     a component without holes or pinches becomes one polygon (its traced boundary), any other
-    component falls back to :func:`merge_unit_squares` rectangles. ``axis``, ``plane``,
-    ``normal``, ``group`` are per square and constant per key. Keys whose squares already make
-    one rectangle (most of them) skip the tracing.
+    component falls back to :func:`merge_unit_squares` rectangles. ``squares`` is
+    ``(axis, plane, normal, group)``, per square and constant per key; ``frame`` is the grid's
+    ``(origin, voxel_size)``. Keys whose squares already make one rectangle (most of them)
+    skip the tracing.
     """
+    axis, plane, normal, group = squares
+    origin, voxel_size = frame
     key = np.asarray(key, np.int64)
     u = np.asarray(u, np.int64)
     v = np.asarray(v, np.int64)
@@ -108,7 +125,7 @@ def ngons_from_squares(key, u, v, axis, plane, normal, group, origin, voxel_size
     # One rectangle per key (most keys): its four corners, vectorised.
     j = np.flatnonzero(single)
     mj = meta[ki[j]]
-    rect = _rectangles(mj[:, 0], mj[:, 1], r0[j], s0[j], r1[j], s1[j], mj[:, 2], mj[:, 3], np.zeros(3), 1.0)
+    rect = rectangles(mj[:, 0], mj[:, 1], (r0[j], s0[j], r1[j], s1[j]), mj[:, 2], mj[:, 3], (np.zeros(3), 1.0))
     rings = [rect.corners.reshape(-1, 3)]
     sizes = [np.full(len(j), 4, np.int64)]
     info = [np.stack([mj[:, 0], mj[:, 2], mj[:, 3], rect.area], 1).astype(np.float64)]
@@ -130,16 +147,17 @@ def ngons_from_squares(key, u, v, axis, plane, normal, group, origin, voxel_size
                 if (u1 - u0) * (v1 - v0) == len(cu):
                     loop = np.array([[u0, v0], [u1, v0], [u1, v1], [u0, v1]])
                 else:
-                    loop = _trace(set(zip(cu.tolist(), cv.tolist())))
-                if loop is not None:
-                    parts = [loop]
+                    loop = _trace(cu, cv)
+                if loop is not None:  # a simple polygon of unit squares: its area is their count
+                    parts, areas = [loop], [len(cu)]
                 else:
                     _, q0, t0, q1, t1 = merge_unit_squares(np.zeros(len(cu)), cu, cv)
                     parts = [np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
                              for x0, y0, x1, y1 in zip(q0, t0, q1, t1)]
+                    areas = (q1 - q0) * (t1 - t0)
                 rings += _rings_to_world(parts, a, pl, nm, None)
                 sizes.append(np.array([len(p) for p in parts], np.int64))
-                info.append(np.array([(a, nm, gr, _shoelace(p)) for p in parts], np.float64))
+                info.append(np.array([(a, nm, gr, area) for area in areas], np.float64))
     m = np.concatenate(info)
     verts = np.asarray(origin, np.float64) + np.concatenate(rings) * float(voxel_size)
     return NGons(verts, np.concatenate(sizes), m[:, 0].astype(np.int8),
@@ -161,12 +179,13 @@ def portal_ngons(result) -> NGons:
     """The portals as simple polygons (``group`` = portal index): for Blender meshes."""
     portals, origin, voxel_size = result.portals, result.origin, result.voxel_size
     if not portals:
-        return ngons_from_squares(*(np.zeros(0, np.int64),) * 7, origin, voxel_size)
+        e = np.zeros(0, np.int64)
+        return ngons_from_squares(e, e, e, (e, e, e, e), (origin, voxel_size))
     faces = np.concatenate([p.faces for p in portals]).astype(np.int64)
     pid = np.concatenate([np.full(len(p.faces), i, np.int64) for i, p in enumerate(portals)])
     axis = faces[:, 3]
     ijk = faces[:, :3]
     plane = ijk[np.arange(len(ijk)), axis] + 1
-    u, v = _uv(ijk, axis)
+    u, v = face_uv(ijk, axis)
     key = (pid * 3 + axis) * (1 << 20) + plane
-    return ngons_from_squares(key, u, v, axis, plane, np.ones_like(axis), pid, origin, voxel_size)
+    return ngons_from_squares(key, u, v, (axis, plane, np.ones_like(axis), pid), (origin, voxel_size))

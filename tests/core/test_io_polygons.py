@@ -1,5 +1,7 @@
 """core.io: polygons from analysis results: merging, portal and overlay rectangles, n-gons, colours."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -90,7 +92,7 @@ def test_ngons_cover_every_square_once(seed):
     m = rng.random((2, 10, 8)) < (0.5 + 0.1 * seed)
     key, u, v = np.nonzero(m)
     n = len(key)
-    ng = ngons_mod.ngons_from_squares(key, u, v, np.full(n, 2), key, np.ones(n, np.int64), key, np.zeros(3), 1.0)
+    ng = ngons_mod.ngons_from_squares(key, u, v, (np.full(n, 2), key, np.ones(n, np.int64), key), (np.zeros(3), 1.0))
     assert ng.area.sum() == pytest.approx(n)
     cover = np.zeros(m.shape, int)
     starts = np.r_[0, np.cumsum(ng.sizes)]
@@ -110,5 +112,83 @@ def test_l_shape_is_one_polygon():
     u = np.array([0, 1, 2, 0, 0])
     v = np.array([0, 0, 0, 1, 2])
     z = np.zeros(5, np.int64)
-    ng = ngons_mod.ngons_from_squares(z, u, v, np.full(5, 2), z, -np.ones(5, np.int64), z, np.zeros(3), 0.5)
+    ng = ngons_mod.ngons_from_squares(z, u, v, (np.full(5, 2), z, -np.ones(5, np.int64), z), (np.zeros(3), 0.5))
     assert len(ng) == 1 and ng.sizes.tolist() == [6] and ng.area[0] == pytest.approx(5 * 0.25)
+
+
+def _squares(polys, origin, size):
+    """Every unit square the rectangles cover, as (axis, plane, u, v, normal, group) rows."""
+    out = []
+    for c, a, n, g in zip(polys.corners, polys.axis, polys.normal, polys.group):
+        ua, va = [(1, 2), (2, 0), (0, 1)][a]
+        q = np.rint((c - origin) / size).astype(int)
+        plane = q[0, a]
+        for u in range(q[:, ua].min(), q[:, ua].max()):
+            for v in range(q[:, va].min(), q[:, va].max()):
+                out.append((int(a), int(plane), u, v, int(n), int(g)))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_overlay_rectangles_cover_every_scene_face_once_with_its_label(seed):
+    """Oracle: every face between a scene voxel and a labelled empty voxel, by brute force,
+    is covered by exactly one overlay rectangle, facing the empty voxel, with its label."""
+    rng = np.random.default_rng(seed)
+    shape = tuple(rng.integers(2, 9, 3))
+    solid = rng.random(shape) < rng.uniform(0.2, 0.7)
+    labels = np.where(solid, 0, rng.integers(1, 4, shape)).astype(np.int32)
+    labels[rng.random(shape) < 0.1] = 0  # some empty voxels unlabelled: no face of theirs is drawn
+    res = SimpleNamespace(grid=SimpleNamespace(solid=solid), labels=labels, origin=np.array([0.5, -1.0, 2.0]),
+                          voxel_size=0.25)
+    op = geometry.overlay_polygons(res)
+    threaded = geometry.overlay_polygons(res, threads=3)
+    assert all(np.array_equal(getattr(op, k), getattr(threaded, k)) for k in ("corners", "axis", "normal", "group"))
+    got = _squares(op, res.origin, res.voxel_size)
+    want = []
+    for a in range(3):
+        ua, va = [(1, 2), (2, 0), (0, 1)][a]
+        for lo in np.argwhere(np.ones(shape, bool)):
+            hi = lo.copy()
+            hi[a] += 1
+            if hi[a] >= shape[a]:
+                continue
+            for s_vox, e_vox, n in ((lo, hi, 1), (hi, lo, -1)):
+                if solid[tuple(s_vox)] and labels[tuple(e_vox)] > 0:
+                    want.append((a, int(hi[a]), int(lo[ua]), int(lo[va]), n, int(labels[tuple(e_vox)])))
+    assert sorted(got) == sorted(want)  # sorted lists, not sets: a square covered twice fails
+
+
+def _inside(ring, points):
+    """Even-odd rule: which points lie inside the closed polygon ``ring``."""
+    x0, y0 = ring[:, 0], ring[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    px, py = points[:, :1], points[:, 1:]
+    crosses = ((y0 > py) != (y1 > py)) & (px < x0 + (py - y0) * (x1 - x0) / np.where(y1 == y0, 1, y1 - y0))
+    return crosses.sum(1) % 2 == 1
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_a_traced_loop_encloses_exactly_its_squares(seed):
+    """ngons' boundary tracing on random 4-connected sets of squares: where the set has no hole and
+    no pinch (two squares touching only at a corner) the loop is counter-clockwise, its area is the
+    square count and every square's centre is inside it; otherwise there is no loop."""
+    import cc3d
+    rng = np.random.default_rng(seed)
+    for _ in range(25):
+        m = rng.random(tuple(rng.integers(1, 8, 2))) < 0.75
+        comp = cc3d.connected_components(m.astype(np.uint8), connectivity=4)
+        if not comp.max():
+            continue
+        one = comp == 1
+        pad = np.pad(one, 1)
+        pinch = (pad[:-1, :-1] & pad[1:, 1:] & ~pad[1:, :-1] & ~pad[:-1, 1:]) | \
+                (pad[1:, :-1] & pad[:-1, 1:] & ~pad[:-1, :-1] & ~pad[1:, 1:])
+        hole = cc3d.connected_components((~pad).astype(np.uint8), connectivity=4).max() > 1
+        u, v = np.nonzero(one)
+        ring = ngons_mod._trace(u + 3, v - 2)
+        if pinch.any() or hole:
+            assert ring is None
+            continue
+        x, y = ring[:, 0].astype(float), ring[:, 1].astype(float)
+        assert 0.5 * (x @ np.roll(y, -1) - y @ np.roll(x, -1)) == pytest.approx(len(u))
+        assert _inside(ring.astype(float), np.stack([u + 3.5, v - 1.5], 1)).all()
