@@ -1,7 +1,8 @@
 """One settings object for a whole extraction, checked once, where it is made.
 
 The panel (:mod:`openportals_addon.properties`), the command line and the tests build a
-:class:`Settings`; :func:`core.extract` and everything below it trust it.
+:class:`Settings`; :func:`core.extract` and everything below it trust it. The label, help
+and range of each setting a user sets are declared once, in :mod:`core.options`.
 """
 
 from __future__ import annotations
@@ -11,12 +12,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ._runtime.threads import resolve_threads
+from .analysis.distance import check_border
 from .analysis.hierarchy import DEFAULT_MERGE, check_merge
-from .analysis.parallel import resolve_threads
 from .analysis.pipeline import check_labeling
-from .analysis.validate import check_border
 from .budget import DEFAULT_MAX_BYTES
+from .options import OPTIONS
 from .voxels.voxelize import check_size
+
+#: What empty space an extraction models (:attr:`Settings.space`).
+SPACES = ("reachable", "all")
 
 
 @dataclass(frozen=True)
@@ -34,8 +39,12 @@ class Settings:
     padding : int, empty voxels around the meshes' box (not around explicit ``bounds``).
     bounds : ((xmin, ymin, zmin), (xmax, ymax, zmax)) or None, the world box to model.
     fill : bool, treat meshes as closed solids and make their inside scene.
-    seeds : tuple of (x, y, z) world points or None: keep only the empty space 6-connected
-        to one of them (:func:`core.keep_reachable`).
+    seeds : tuple of (x, y, z) world points or None: the camera and the lights; the empty
+        space 6-connected to one of them is the space that counts.
+    space : {"reachable", "all"}: model only the space that counts (the seeds', else the
+        largest 6-connected empty space; the air the border cuts off around the scene is one
+        space, the outside) and count the rest as sealed (:func:`core.voxels.reachable.keep_space`),
+        or every empty voxel (the paper).
     border : {"empty", "solid"}, what lies outside the grid (:func:`core.analyze`).
     labeling : {"forest", "opening", "watershed"}, the paper's regions: Lf (Definition 9, the
         paper's method), LΩ (Definition 6), or the watershed of its future work.
@@ -50,13 +59,14 @@ class Settings:
     ValueError when a value is out of range, naming the range.
     """
 
-    resolution: int = 128
+    resolution: int = OPTIONS["resolution"].default
     voxel_size: float | None = None
     narrowest_opening: float | None = None
     padding: int = 1
     bounds: tuple | None = None
     fill: bool = False
     seeds: tuple | None = None
+    space: str = "reachable"
     border: str = "empty"
     labeling: str = "forest"
     merge: float = DEFAULT_MERGE
@@ -75,6 +85,8 @@ class Settings:
         if self.threads is not None:
             object.__setattr__(self, "threads", resolve_threads(self.threads))
         check_border(self.border)
+        if self.space not in SPACES:
+            raise ValueError(f"space must be one of {SPACES}; got {self.space!r}")
         check_labeling(self.labeling)
         object.__setattr__(self, "merge", check_merge(self.merge))
         if isinstance(self.max_bytes, bool) or not isinstance(self.max_bytes, (int, np.integer)) or self.max_bytes <= 0:

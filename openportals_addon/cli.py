@@ -17,6 +17,7 @@ import time
 import bpy
 
 from .. import core
+from ..core.options import OPTIONS
 from . import export, light_portals, operators, render, sample_scene
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
@@ -35,17 +36,15 @@ def _parser():
         sp.add_argument("--blend", help="open this .blend first (default: the file Blender has loaded)")
         sp.add_argument("--scene", help="scene name (default: the active scene)")
         size = sp.add_mutually_exclusive_group()
-        size.add_argument("--resolution", type=int, help="voxels along the longest side (1 to 32767)")
-        size.add_argument("--voxel-size", type=float, help="voxel side in scene units (> 0)")
+        size.add_argument("--resolution", type=int, help=OPTIONS["resolution"].cli_help())
+        size.add_argument("--voxel-size", type=float, help=OPTIONS["voxel_size"].cli_help())
         size.add_argument("--narrowest-opening", type=float, metavar="WIDTH",
-                          help="choose the resolution that keeps an opening this wide open (scene units, > 0)")
-        sp.add_argument("--budget-mb", type=float, help="memory budget in MB (> 0)")
+                          help=OPTIONS["narrowest_opening"].cli_help())
+        sp.add_argument("--budget-mb", type=float, help=OPTIONS["budget_mb"].cli_help())
         sp.add_argument("--threads", type=int, metavar="N",
-                        help="cores for the analysis, 0 for every core (default: the add-on's Threads preference); "
-                             "the result is the same for any count")
-        sp.add_argument("--labeling", choices=["forest", "opening", "watershed"])
-        sp.add_argument("--merge", type=float, help="level of the region hierarchy, 0 (the paper's regions) to 1; "
-                        f"default {core.DEFAULT_MERGE}")
+                        help=OPTIONS["threads"].cli_help() + "; default: the add-on's Threads preference")
+        sp.add_argument("--labeling", choices=OPTIONS["labeling"].values(), help=OPTIONS["labeling"].help)
+        sp.add_argument("--merge", type=float, help=f"{OPTIONS['merge'].cli_help()}; default {core.DEFAULT_MERGE}")
         sp.add_argument("--collection", help="only the objects of this collection")
         sp.add_argument("--bounds", help="name of an object whose bounding box is the grid")
         sp.add_argument("--glass", choices=["open", "wall"],
@@ -54,7 +53,7 @@ def _parser():
 
     def common(sp):
         sizes(sp)
-        sp.add_argument("--border", choices=["empty", "solid"])
+        sp.add_argument("--border", choices=OPTIONS["border"].values(), help=OPTIONS["border"].help)
         sp.add_argument("--out", required=True, help="output directory")
         sp.add_argument("--formats", default="ply,json,gltf", help="comma separated: " + ",".join(export.FORMATS))
         sp.add_argument("--save", metavar="BLEND", help="save the scene with the results to this .blend")
@@ -187,14 +186,18 @@ def apply_choices(scene, collection=None, bounds=None, glass=None):
         p.bounds_object = o
 
 
-def extract(out_dir, scene=None, formats=("ply", "json", "gltf"), render_png=None, save=None, collection=None,
-            bounds=None, glass=None, **overrides):
+CHOICES = ("collection", "bounds", "glass")  # the arguments that name Blender data (apply_choices)
+
+
+def extract(out_dir, scene=None, formats=("ply", "json", "gltf"), render_png=None, save=None, **overrides):
     """Extract portals of ``scene`` (default: the active one), make the objects, write the
     exports into ``out_dir``. ``overrides`` are :class:`core.Settings` keywords for this run
-    (the scene's panel settings are left as they are). Returns ``(extraction, {format: path})``."""
+    (the scene's panel settings are left as they are), and ``collection``, ``bounds`` and
+    ``glass`` as :func:`apply_choices` takes them (written into the scene's settings).
+    Returns ``(extraction, {format: path})``."""
     scene = scene or bpy.context.scene
-    apply_choices(scene, collection, bounds, glass)
-    ex = operators.extract_scene(bpy.context, scene, progress=operators._progress_printer, **overrides)
+    apply_choices(scene, **{k: overrides.pop(k) for k in CHOICES if k in overrides})
+    ex = operators.extract_scene(bpy.context, scene, progress=operators.progress_printer, **overrides)
     paths = export.export_all(scene, ex, out_dir, formats=tuple(formats))
     if render_png:
         paths["render"] = render.render_overlays(scene, ex, render_png)

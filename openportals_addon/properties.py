@@ -2,22 +2,54 @@
 :class:`core.Settings` (checked there, once) by :meth:`OpenPortalsSettings.to_settings`."""
 
 import json
+import types
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 from .. import core
+from ..core.options import OPTIONS
+
+
+def _declared(name, **extra) -> dict:
+    """The keywords of a bpy property for the setting ``name`` as :mod:`core.options` declares it."""
+    o = OPTIONS[name]
+    kw = dict(name=o.label, description=o.help, default=o.default)
+    if o.choices:
+        kw.update(items=[(v.upper(), label, text) for v, label, text in o.choices], default=o.default.upper())
+    for key, value in (("min", o.minimum), ("max", o.maximum), ("soft_max", o.soft_maximum)):
+        if value is not None:
+            kw[key] = value
+    kw.update(extra)
+    return kw
 
 #: The extension's package (``bl_ext.<repo>.openportals``): what Blender keys its preferences by.
 PACKAGE = __package__.rpartition(".")[0]
 
 
+def _merge_changed(props, context):
+    """The Merge slider re-cuts the shown extraction (no new extraction): the overlay and the
+    portal objects follow at once; the ray bundle's routes are dropped with the old regions."""
+    import time
+
+    from . import objects, session
+
+    scene = props.id_data
+    ex = session.recut(scene, float(props.merge))
+    if ex is None:
+        return  # nothing extracted yet: the next extraction uses the new level
+    t = time.perf_counter()
+    objects.build(scene, ex)
+    stats = dict(props.stats, **ex.stats)
+    stats["seconds"] = dict(ex.stats["seconds"], blender_data=round(time.perf_counter() - t, 4))
+    props.stats_json = json.dumps(stats)
+    props.ray_stats_json = ""
+
+
 class OpenPortalsPreferences(bpy.types.AddonPreferences):
     bl_idname = PACKAGE
 
-    threads: IntProperty(name="Threads", default=0, min=0, max=256,
-                         description="Cores for the analysis (0: every core); large grids then sweep in worker "
-                                     "processes. The result is the same for any count")
+    threads: IntProperty(**_declared("threads"))
 
     def draw(self, context):
         self.layout.prop(self, "threads")
@@ -43,37 +75,24 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                ("OPENING", "Narrowest Opening",
                 "The resolution that keeps an opening this wide open (three voxels across it), "
                 "within the memory budget")])
-    resolution: IntProperty(name="Resolution", default=core.Settings.resolution, min=1, soft_max=512, max=32767,
-                            description="Voxels along the longest side of the bounds")
-    narrowest_opening: FloatProperty(name="Narrowest Opening", default=0.3, min=1e-4, subtype="DISTANCE",
-                                     unit="LENGTH",
-                                     description="Width of the narrowest door, gap or window that must stay open")
-    voxel_size: FloatProperty(name="Voxel Size", default=0.1, min=1e-6, soft_min=0.001,
-                              subtype="DISTANCE", unit="LENGTH", description="Side of one voxel")
-    memory_budget_mb: FloatProperty(name="Memory Budget (MB)", default=2048.0, min=1.0,
-                                    description="Refuse grids whose estimated peak memory exceeds this")
-    border: EnumProperty(
-        name="Border", default="EMPTY",
-        items=[("EMPTY", "Empty", "Outside the grid is empty space (the paper's convention)"),
-               ("SOLID", "Solid", "Outside the grid is scene: closes open scenes")])
-    fill: BoolProperty(name="Fill Solids", default=False,
-                       description="Treat meshes as closed solids: their inside is scene too")
+    resolution: IntProperty(**_declared("resolution"))
+    # A length must be > 0; the panel's smallest step stands for that bound.
+    narrowest_opening: FloatProperty(**_declared("narrowest_opening", min=1e-4, subtype="DISTANCE", unit="LENGTH"))
+    voxel_size: FloatProperty(**_declared("voxel_size", min=1e-6, soft_min=0.001, subtype="DISTANCE", unit="LENGTH"))
+    memory_budget_mb: FloatProperty(**_declared("budget_mb", min=1.0))
+    border: EnumProperty(**_declared("border"))
+    fill: BoolProperty(**_declared("fill"))
     reachable: EnumProperty(
-        name="Empty Space", default="ALL",
-        items=[("ALL", "All", "Every empty voxel (the paper)"),
+        name="Empty Space", default="COUNTED",
+        items=[("COUNTED", "Camera/Lights, else Largest",
+                "The empty space 6-connected to the camera or a visible light, else the largest connected "
+                "space; the air sealed inside columns, walls and closed boxes is left out (counted as sealed)"),
+               ("ALL", "All", "Every empty voxel (the paper), sealed pockets included"),
                ("CURSOR", "Reachable from Cursor", "Only empty space 6-connected to the 3D cursor"),
                ("CAMERA_LIGHTS", "Reachable from Camera/Lights",
                 "Only empty space 6-connected to the scene camera or a visible light")])
-    labeling: EnumProperty(
-        name="Labeling", default="FOREST",
-        items=[("FOREST", "Opening Forest", "Regions grown from the opening forest (Definition 9)"),
-               ("OPENING", "Opening", "Regions of constant opening (Definition 6)"),
-               ("WATERSHED", "Watershed", "The opening map flooded from the region roots (the paper's future work)")])
-    merge: FloatProperty(
-        name="Merge", default=core.DEFAULT_MERGE, min=0.0, max=1.0, subtype="FACTOR",
-        description="Merge the paper's regions into the spaces a person would name: two regions join when the "
-                    "widest ball passing between them is more than (1 - Merge) times the larger one's "
-                    "(0: the paper's regions)")
+    labeling: EnumProperty(**_declared("labeling"))
+    # merge, bounds_object: added by register() (callback_properties)
     source: EnumProperty(
         name="Objects", default="VISIBLE",
         items=[("VISIBLE", "Visible Meshes", "Every visible mesh of the view layer, instances expanded"),
@@ -84,8 +103,6 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
         description="Leave out the faces of see-through materials (a Glass, Transparent or Refraction BSDF, "
                     "or a Principled BSDF with Transmission or Alpha, at the material output): a glazed window "
                     "is an opening for light and rays")
-    bounds_object: PointerProperty(name="Bounds", type=bpy.types.Object, poll=_is_mesh_like,
-                                   description="Optional object whose bounding box is the grid")
     # Diagnostics
     ray_origin: EnumProperty(
         name="Origin", default="CURSOR",
@@ -115,7 +132,7 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
                   narrowest_opening=float(self.narrowest_opening) if self.size_mode == "OPENING" else None,
                   max_bytes=int(self.memory_budget_mb * 2**20), border=self.border.lower(),
                   labeling=self.labeling.lower(), merge=float(self.merge), fill=bool(self.fill),
-                  bounds=bounds, seeds=seeds,
+                  bounds=bounds, seeds=seeds, space="all" if self.reachable == "ALL" else "reachable",
                   threads=threads_preference())
         kw.update(overrides)
         return core.Settings(**kw)
@@ -129,12 +146,25 @@ class OpenPortalsSettings(bpy.types.PropertyGroup):
         return json.loads(self.ray_stats_json) if self.ray_stats_json else {}
 
 
+def callback_properties() -> dict:
+    """The properties of ``OpenPortalsSettings`` with a Python callback (a poll, an update).
+
+    They are added to the registered class and deleted before the class is unregistered: bpy 4.2
+    does not release a callback declared in a class's annotations when the class is unregistered,
+    and crashes when the interpreter exits (as a property added afterwards, it is released)."""
+    return {"merge": FloatProperty(**_declared("merge", subtype="FACTOR", update=_merge_changed)),
+            "bounds_object": PointerProperty(name="Bounds", type=bpy.types.Object, poll=_is_mesh_like,
+                                             description="Optional object whose bounding box is the grid")}
+
+
 classes = (OpenPortalsPreferences, OpenPortalsSettings)
 
 
 def register():
     for c in classes:
         bpy.utils.register_class(c)
+    for name, prop in callback_properties().items():
+        setattr(OpenPortalsSettings, name, prop)
     bpy.types.Scene.openportals = PointerProperty(type=OpenPortalsSettings)
     # Progress of a running extraction: window-manager state, never saved, never undone.
     bpy.types.WindowManager.openportals_progress = FloatProperty(
@@ -146,5 +176,18 @@ def unregister():
     del bpy.types.WindowManager.openportals_stage
     del bpy.types.WindowManager.openportals_progress
     del bpy.types.Scene.openportals
+    for name in callback_properties():
+        delattr(OpenPortalsSettings, name)
     for c in reversed(classes):
         bpy.utils.unregister_class(c)
+
+
+def release_at_exit():
+    """At exit under the bpy module, after :func:`unregister`: bpy 4.2 frees Blender when the
+    ``bpy`` module object is freed, and keeps an unregistered PropertyGroup class alive; its
+    Python functions (their module's globals) then keep ``bpy`` alive past the interpreter, and
+    the process crashes in Blender's static destructors (SIGSEGV). Drop them from the class; the
+    process is ending, the class is not used again."""
+    for name, value in list(vars(OpenPortalsSettings).items()):
+        if isinstance(value, (types.FunctionType, property)):
+            delattr(OpenPortalsSettings, name)
