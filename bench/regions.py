@@ -1,4 +1,4 @@
-"""Are the regions the spaces a person would name? Issue 12's four measures, per labeling.
+"""Are the regions the spaces a person would name? Four measures and a paired score, per labeling.
 
     python bench/regions.py                 # default run (about 3 minutes): resolutions 64-192
     python bench/regions.py --full          # 64-512; long (an hour on a shared 2-core machine)
@@ -16,6 +16,8 @@ and a 1 degree turn about z, and three labelings (``forest`` at merge=0: the pap
 - *purity*: per region holding at least 1 % of the empty volume, the share of its voxels in
   named spaces that lie in its dominant space; the smallest;
 - *separated*: the share of named spaces whose dominant region is no other space's;
+- *paired*: the mean IoU of each named space with its region, paired one to one
+  (:func:`bench.spaces.paired_iou`);
 - *dust*: the share of the empty volume in regions holding under 0.1 % each;
 - *regions*: the region count.
 
@@ -32,12 +34,14 @@ import csv
 import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
+from bench.spaces import paired_iou  # noqa: E402
 from core.io import picture  # noqa: E402
 from core.scenes import SAMPLE_NAMES, sample_scene  # noqa: E402
 from core.scenes.synthetic import moved_grid  # noqa: E402
@@ -118,7 +122,7 @@ def score(labels, distance, space, nspaces) -> dict:
     sep = np.mean([dominant.count(d) == 1 for d in dominant]) if dominant else float("nan")
     dust = vol[1:][vol[1:] < 0.001 * total].sum() / total
     return dict(completeness=float(min(comp)), purity=float(min(pur)) if pur else float("nan"),
-                separated=float(sep), dust=float(dust), regions=nreg)
+                separated=float(sep), paired=paired_iou(lab, sp, nspaces), dust=float(dust), regions=nreg)
 
 
 def labelings(solid, merge, which=LABELINGS):
@@ -235,6 +239,7 @@ def summary(rows):
                         completeness=min(r["completeness"] for r in sel),
                         purity=min(r["purity"] for r in sel),
                         separated=min(r["separated"] for r in sel),
+                        paired=min(r["paired"] for r in sel),
                         dust=max(r["dust"] for r in sel),
                         regions=f"{min(counts)}-{max(counts)}"))
     return out
@@ -275,10 +280,13 @@ gap between two columns, a window recess, the air over a table), join the neighb
 onto most widely (most shared faces; where two tie, the larger root opening: the gap between
 two columns joins the nave, not the aisle); steps 0-2 at level 0; (3) then neighbours merge in
 order of ``1 - p / max(rA, rB)``, p the portal's passage radius (the largest opening found on
-both sides of one of its faces), rA and rB the root openings. ``merge=t`` applies the steps
-of level below t: two regions merge when the biggest ball passing between them is more than
-(1 - t) times as wide as the biggest ball of the larger one. ``merge=0`` is the paper's
-labeling exactly.
+both sides of one of its faces), rA and rB the root openings; (4) each such step is raised to
+``1 - f / min(sA, sB)`` where that is higher, f the portal's faces along their main axis and
+sA, sB the two nodes' mean sections across it (volume over extent), the open share of the
+wall between them. ``merge=t`` applies the steps of level below t: two regions merge when the
+biggest ball passing between them is more than (1 - t) times as wide as the biggest ball of
+the larger one and the opening covers more than (1 - t) of the smaller one's section.
+``merge=0`` is the paper's labeling exactly.
 
 Rays through the portals of these merged regions toward a target room (`python bench/claims.py
 --reach`, `visibility="through"`): docs/sampling.md.
@@ -296,11 +304,11 @@ def write(rows, merges, real, args, seconds, out=DOCS):
              " machine shared with other jobs). Measures as in the module"
              " docstring of `bench/regions.py`; every row of `docs/regions.csv` is one scene,"
              " resolution, move (sub-voxel shift or 1 degree turn) and labeling.\n",
-             f"Goals (issue 12): completeness and purity >= 0.95, dust <= 0.01, region count"
+             f"Goals: completeness and purity >= 0.95, dust <= 0.01, region count"
              f" varying by at most one. Default merge = {core.DEFAULT_MERGE}.\n",
              "## Worst case over resolutions and moves\n",
              markdown(summary(rows), ("scene", "labeling", "resolutions", "completeness", "purity",
-                                      "separated", "dust", "regions"))]
+                                      "separated", "paired", "dust", "regions"))]
     if merges:
         parts += ["\n## Choosing `merge` (merged labeling, unmoved scenes; worst over resolutions)\n",
                   markdown(merge_summary(merges), ("merge", "scene", "completeness", "purity",
@@ -315,7 +323,11 @@ def write(rows, merges, real, args, seconds, out=DOCS):
         for name in sorted({r["scene"] for r in real}):
             parts.append(" ".join(f"![{name}, {lab}](regions_{name}_{lab}.png)" for lab in LABELINGS) + "\n")
     parts.append(RULE)
-    with open(os.path.join(out, "regions.md"), "w") as fh:
+    path = os.path.join(out, "regions.md")
+    kept = Path(path).read_text() if os.path.exists(path) else ""
+    if "<!-- named-spaces: begin -->" in kept:  # bench/named_spaces.py's section stays
+        parts.append(kept[kept.index("<!-- named-spaces: begin -->"):])
+    with open(path, "w") as fh:
         fh.write("\n".join(parts))
 
 
@@ -324,8 +336,8 @@ def read_rows(path):
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     for r in rows:
-        for k in ("completeness", "purity", "separated", "dust"):
-            r[k] = float(r[k])
+        for k in ("completeness", "purity", "separated", "paired", "dust"):
+            r[k] = float(r.get(k, "nan"))
         r["resolution"], r["regions"] = int(r["resolution"]), int(r["regions"])
     return rows
 

@@ -36,7 +36,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
-from core.rays import routes, tracing  # noqa: E402
+from core.rays import routes  # noqa: E402
 from core.scenes import samples  # noqa: E402
 from core.scenes.obj import read_obj  # noqa: E402
 from tests.core.scenes import scenes_dir  # noqa: E402
@@ -129,15 +129,15 @@ def rates(res, grid, scene, s, is_sample, name):
         o_name, t_name, _ = SAMPLE_CASES[name]
         o, tgt = s.points[o_name], s.points[t_name]
         area = s.areas[t_name]
-        kw = dict(target=tgt)
+        aim = tgt
     else:
-        o, area, kw = deepest_point(res, grid), None, {}
+        o, area, aim = deepest_point(res, grid), None, None
     out = {}
     t = time.perf_counter()
     for strat in ("local", "portal"):
         try:
-            r = core.sample_rays(res, o, RAYS, strategy=strat, seed=0,
-                                 **(kw if strat == "portal" else {}))
+            r = (core.sample_portal_rays(res, o, RAYS, aim=aim, visibility=False, seed=0)  # every face
+                 if strat == "portal" else core.sample_local_rays(res, o, RAYS, seed=0))
         except ValueError as e:
             out[f"{strat}_exit"] = out[f"{strat}_reach"] = float("nan")
             out["note"] = (out.get("note", "") + f" {strat}: {e}").strip()
@@ -146,7 +146,7 @@ def rates(res, grid, scene, s, is_sample, name):
         oc = core.trace_outcomes(res, scene, r)
         out["t_trace"] = out.get("t_trace", 0.0) + time.perf_counter() - t_s
         out[f"{strat}_exit"] = oc.exit_rate
-        out[f"{strat}_reach"] = (float(tracing.reaches_box(r, oc, *area).mean()) if area is not None
+        out[f"{strat}_reach"] = (float(core.reaches_box(r, oc, *area).mean()) if area is not None
                                  else oc.exit_rate)
     out["t_sample"] = time.perf_counter() - t - out.get("t_trace", 0.0)
     return out

@@ -16,7 +16,7 @@ def _two_rooms():
 def test_the_named_spaces_as_regions_score_perfectly():
     space, distance = _two_rooms()
     s = regions.score(space.astype(np.int32), distance, space, 2)
-    assert s == dict(completeness=1.0, purity=1.0, separated=1.0, dust=0.0, regions=2)
+    assert s == dict(completeness=1.0, purity=1.0, separated=1.0, paired=1.0, dust=0.0, regions=2)
 
 
 def test_one_region_for_two_rooms_is_impure_and_a_split_room_incomplete():
