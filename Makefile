@@ -5,7 +5,7 @@ VENV2  := .venv-np2
 PY     := $(VENV)/bin/python
 PY2    := $(VENV2)/bin/python
 
-.PHONY: demo test test-main test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup root bench bench-full extension clean
+.PHONY: render demo test test-main test-core test-np2 test-versions test-bpy42 test-bpy45 test-bpy52 setup root bench bench-full extension clean
 
 $(VENV)/.installed: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -17,13 +17,29 @@ $(VENV2)/.installed: requirements-np2.txt
 	$(PY2) -m pip install --quiet -r requirements-np2.txt
 	touch $@
 
+# Mitsuba 3 for the portal-guided path tracer (docs/rendering.md): requirements-render.txt in .venv,
+# and LLVM 19 for Dr.Jit's CPU back end (Debian's libllvm19; 14 and 15 abort). Quick when present.
+LLVM19 = ls /usr/lib/*/libLLVM.so.19* /usr/lib/*/libLLVM-19.so* /usr/lib64/libLLVM*19* >/dev/null 2>&1
+APT    = DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=900
+$(VENV)/.render-installed: requirements-render.txt $(VENV)/.installed
+	@if ! $(LLVM19); then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    $(APT) install -y --no-install-recommends libllvm19 || \
+	    { $(APT) update && $(APT) install -y --no-install-recommends libllvm19; }; \
+	  else echo "render: no LLVM 19 (apt-get install libllvm19): the render tests will skip"; fi; fi
+	$(PY) -m pip install --quiet -r requirements-render.txt
+	touch $@
+
+## render: Mitsuba 3 and LLVM 19 (what tests/render and bench/render_portals.py need)
+render: $(VENV)/.render-installed
+
 # The version matrix (docs/versions.md): bpy 4.2 LTS and 4.5 LTS on Python 3.11, one venv each;
 # bpy 5.2 LTS on the Python 3.13 of the Debian trixie root (tools/blender_root.sh), its cp313
 # wheels downloaded on the host and installed with pip --target (pip in the root has no index).
 PYTHON311 ?= python3.11
 WHEELS52  := .cache/wheels-bpy52
 SITE52    := .venv-bpy52/site
-VERSIONS_TESTS := tests/addon/test_versions.py
+VERSIONS_TESTS := tests/addon/test_versions.py tests/addon/test_exit_codes.py
 
 .venv-bpy%/.installed: requirements-bpy%.txt
 	$(PYTHON311) -m venv .venv-bpy$*
@@ -56,7 +72,8 @@ root:
 ## the venvs and the Debian root download at the same time
 setup:
 	$(MAKE) --no-print-directory -j6 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
-	  .venv-bpy42/.installed .venv-bpy45/.installed root .venv-bpy52/.installed .cache/wheels/.fetched
+	  .venv-bpy42/.installed .venv-bpy45/.installed root .venv-bpy52/.installed .cache/wheels/.fetched \
+	  $(VENV)/.render-installed
 
 test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
 	OPENPORTALS_EXPECT_BPY=$(shell echo $* | sed 's/./&./') .venv-bpy$*/bin/python tools/run_versions.py -q \
@@ -97,15 +114,19 @@ test-np2: $(VENV2)/.installed
 
 ## bench: the benchmarks at their default sizes (installs their own peers; under 15 minutes):
 ## core vs C++/scipy/PoreSpy, voxelizer vs trimesh, the paper's claims, the named-space scores,
-## the light portals' fit, and one case of their renders as a smoke run (to out/bench)
-bench: $(VENV)/.installed
+## the light portals' fit, the polygons stage's share and the memory figure's error, one case of the
+## light portals' renders as a smoke run (to out/bench), and Mitsuba's path against portalpath at
+## equal time, short (docs/rendering.md)
+bench: $(VENV)/.installed $(VENV)/.render-installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py --porespy-max 256
 	$(PY) bench/bench_voxelize.py --trimesh-max 256
 	$(PY) bench/claims.py
 	$(PY) bench/regions.py --out out/bench
 	$(PY) bench/light_portals_fit.py
+	$(PY) bench/bench_extract_share.py
 	$(PY) bench/light_portals.py --quick --out out/bench
+	$(PY) bench/render_portals.py --quick --out out/bench
 
 ## bench-full: the long runs behind the rest of docs/ (an hour or more): the light portals' renders
 ## (every case; CSV, JSON and charts into docs/), the resolution sweep to 512, the named-space
@@ -118,6 +139,7 @@ bench-full: bench
 	$(PY) bench/regions.py --full
 	$(PY) bench/bench_scaling.py
 	$(PY) bench/bench_operator.py
+	$(PY) bench/render_portals.py --out out/bench
 
 ## extension: one extension zip per platform (with its wheels) in dist/
 extension: $(VENV)/.installed

@@ -67,8 +67,9 @@ def export_usd(scene, path):
 
 
 def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem="portals"):
-    """Write the requested formats into ``out_dir``; returns {format: path}. glTF and USD need
-    the run's objects to exist (made by :func:`objects.build`)."""
+    """Write the requested formats into ``out_dir``; returns {format: path}. ``json`` also writes
+    ``stem.npz`` (:func:`core.io.export`, docs/rendering.md). glTF and USD need the run's objects
+    to exist (made by :func:`objects.build`)."""
     bad = set(formats) - set(FORMATS)
     if bad:
         raise ValueError(f"Unknown export format(s): {', '.join(sorted(bad))}; choose from {', '.join(FORMATS)}")
@@ -76,8 +77,8 @@ def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem
     out = {}
     if "ply" in formats:
         out["ply"] = core.io.write_ply(os.path.join(out_dir, stem + ".ply"), extraction)
-    if "json" in formats:
-        out["json"] = core.io.write_json(os.path.join(out_dir, stem + ".json"), extraction)
+    if "json" in formats:  # the region graph, and beside it the grid and faces a renderer reads
+        out.update(core.io.export(extraction, out_dir, stem))
     if "gltf" in formats and extraction.portals:
         out["gltf"] = export_gltf(scene, os.path.join(out_dir, stem + ".gltf"))
     if "usd" in formats and extraction.portals:

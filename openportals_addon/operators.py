@@ -33,7 +33,8 @@ def reporting(op, what="OpenPortals"):
         raise Refused from exc
 
 
-def _progress_printer(stage, frac):
+def progress_printer(stage, frac):
+    """Print the stage and its share done, for runs without a window (the command line)."""
     print(f"OpenPortals: {frac * 100:3.0f}% {stage}", flush=True)
 
 
@@ -87,7 +88,7 @@ class OPENPORTALS_OT_extract(bpy.types.Operator):
         return context.scene is not None
 
     def execute(self, context):
-        progress = _progress_printer if bpy.app.background else None
+        progress = progress_printer if bpy.app.background else None
         try:
             with reporting(self):
                 extract_scene(context, progress=progress)
@@ -181,32 +182,19 @@ def ray_origin(context, props):
 
 
 def launch_ray_bundle(context, scene=None):
-    """Sample and trace the ray bundle of the scene's settings with the core's exact sampler and
-    tracer, and make the rays object; returns the outcome counts."""
+    """Sample and trace the ray bundle of the scene's settings (:func:`core.ray_bundle`) and make
+    the rays object; returns the outcome counts."""
     scene = scene or context.scene
     props = scene.openportals
     ex, v, t = session.current(context, scene)
     origin, normal = ray_origin(context, props)
-    strategy = props.ray_strategy.lower()
-    try:
-        ex.analysis.region_at(origin)
-    except ValueError as exc:
-        raise ValueError(f"The ray origin is not in the empty space of the grid ({exc}): move the 3D cursor "
-                         "or the origin object into an empty region") from exc
-    kw = {"normal": normal, "hemisphere": "uniform"} if strategy == "hemisphere" else {}
-    rs = session.ray_scene(v, t)
-    if strategy == "portal":  # aim through the parts of the portals the origin sees through (all where none)
-        kw = {"visibility": "through", "scene": rs}
-    rays = core.sample_rays(ex.analysis, origin, int(props.ray_count),
-                            strategy="portal" if strategy == "portal" else "local", seed=int(props.ray_seed), **kw)
-    out = core.trace_outcomes(ex.analysis, rs, rays)
-    stats = out.summary(strategy, rs.backend)
-    if rays.visible is not None and len(rays) and not rays.visible.any():
-        stats["shadow"] = True  # no ray can pass the portals it is aimed at
+    bundle = core.ray_bundle(ex.analysis, session.ray_scene(v, t), origin, int(props.ray_count),
+                             strategy=props.ray_strategy.lower(), normal=normal, seed=int(props.ray_seed))
+    rays, out = bundle.rays, bundle.outcomes
     radius = props.ray_radius or ex.grid.voxel_size * 0.08
     objects.build_rays(scene, rays.origins, rays.directions, out.distance, out.outcome, radius)
-    props.ray_stats_json = json.dumps(stats)
-    return stats
+    props.ray_stats_json = json.dumps(bundle.stats)
+    return bundle.stats
 
 
 class OPENPORTALS_OT_ray_bundle(bpy.types.Operator):

@@ -86,7 +86,7 @@ class OPENPORTALS_PT_diagnostics(_Base, bpy.types.Panel):
         col.prop(p, "ray_seed")
         col.prop(p, "ray_radius")
         self.layout.operator("openportals.ray_bundle", icon="LIGHT_SUN")
-        backend = "Embree" if core.voxels.embree_available() else "Blender BVHTree (no embreex wheel here)"
+        backend = "Embree" if core.rays.embree_available() else "Blender BVHTree (no embreex wheel here)"
         self.layout.label(text=f"Rays: {backend}")
         s = p.ray_stats
         if s:

@@ -58,6 +58,8 @@ def set_world(scene, kind="uniform", strength=1.0):
         kinds = {i.identifier for i in sky.bl_rna.properties["sky_type"].enum_items}
         sky.sky_type = "HOSEK_WILKIE" if "HOSEK_WILKIE" in kinds else "NISHITA"
         sky.sun_direction = (0.3, -0.6, 0.74)   # the sun above the south windows
+        if hasattr(sky, "sun_disc"):  # no sun is meant to be seen: since Blender 5.0 Cycles sends most
+            sky.sun_disc = False      # sky samples to the disc when the flag is set, to a plain patch of sky
         nt.links.new(sky.outputs["Color"], bg.inputs["Color"])
         bg.inputs["Strength"].default_value = strength
     else:

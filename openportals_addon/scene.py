@@ -229,7 +229,8 @@ def fingerprint(vertices, triangles, settings):
 
 
 def seeds_of(scene, settings, view_layer=None):
-    """World points the empty space must be reachable from (None: all of it)."""
+    """World points the empty space must be reachable from (None: all of it, or with
+    ``COUNTED`` and no camera or light, the largest connected space)."""
     if settings.reachable == "ALL":
         return None
     if settings.reachable == "CURSOR":
@@ -238,6 +239,8 @@ def seeds_of(scene, settings, view_layer=None):
            if o.type == "LIGHT" and o.visible_get(view_layer=view_layer)]
     if scene.camera is not None:
         pts.append(tuple(scene.camera.matrix_world.translation))
+    if not pts and settings.reachable == "COUNTED":
+        return None
     if not pts:
         raise ValueError("Empty Space is 'Reachable from Camera/Lights' but the scene has no camera "
                          "and no visible light")

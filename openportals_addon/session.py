@@ -28,7 +28,9 @@ def prepare(context, scene=None, **overrides):
 
 
 def key(settings, v, t) -> str:
-    return scene_mod.fingerprint(v, t, settings)
+    """What an extraction depends on, but the Merge level: a new level is a re-cut of the
+    remembered extraction (:meth:`core.Extraction.with_merge`), not a new extraction."""
+    return scene_mod.fingerprint(v, t, settings.replace(merge=0))
 
 
 def remember(scene, key_, extraction):
@@ -44,10 +46,25 @@ def current(context, scene=None, prepared=None, **overrides):
     k = key(settings, v, t)
     cached = _CACHE.get(scene.name)
     if cached is not None and cached[0] == k:
-        return cached[1], v, t
+        ex = cached[1]
+        if ex.settings.merge != settings.merge:
+            ex = ex.with_merge(settings.merge)
+            remember(scene, k, ex)
+        return ex, v, t
     ex = core.extract(v, t, settings)
     remember(scene, k, ex)
     return ex, v, t
+
+
+def recut(scene, merge):
+    """The scene's remembered extraction cut at level ``merge`` (and remembered so), or None
+    when there is none: what the Merge slider shows."""
+    cached = _CACHE.get(scene.name)
+    if cached is None:
+        return None
+    ex = cached[1] if cached[1].settings.merge == merge else cached[1].with_merge(merge)
+    remember(scene, cached[0], ex)
+    return ex
 
 
 def forget(*_args):
@@ -57,7 +74,7 @@ def forget(*_args):
 
 def ray_backend():
     """Embree where embreex imports, else Blender's BVH tree (a :class:`core.RayScene` backend)."""
-    return "embree" if core.voxels.embree_available() else scene_mod.BVHEngine
+    return "embree" if core.rays.embree_available() else scene_mod.BVHEngine
 
 
 def ray_scene(vertices, triangles):

@@ -41,5 +41,22 @@ def main(argv=None) -> int:
     return cli.main(sys.argv[1:] if argv is None else argv)
 
 
+def finish(code: int) -> None:
+    """Leave the interpreter with ``code``, the command's exit status.
+
+    bpy 4.2 crashes in Blender's own teardown (SIGSEGV) once its glTF exporter has run, with or
+    without this add-on: there, after everything is written, the add-on is unregistered as at any
+    exit, the streams are flushed and the process leaves without that teardown. Elsewhere the
+    interpreter exits as usual."""
+    import bpy
+
+    if bpy.app.version[:2] == (4, 2) and PACKAGE in sys.modules:
+        sys.modules[PACKAGE].unregister()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    finish(main())

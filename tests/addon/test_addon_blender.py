@@ -286,6 +286,8 @@ def test_cli_and_exports_round_trip(ajar, addon, tmp_path):
 def test_render_overlays_shows_region_colours(ajar, addon, tmp_path, engine):
     bpy = ajar
     cli = addon.openportals_addon.cli
+    # every empty voxel modelled (Empty Space: All): the outside's region colours the walls' tops too
+    bpy.context.scene.openportals.reachable = "ALL"
     ex, _ = cli.extract(str(tmp_path), formats=("json",), resolution=24)
     before = snapshot(bpy)
     png = addon.openportals_addon.render.render_overlays(bpy.context.scene, ex, str(tmp_path / "o.png"), engine=engine, samples=2,
@@ -354,11 +356,12 @@ def test_ray_bundle_counts_are_the_cores_on_the_same_rays(ajar, addon):
     ex, v, t = session.current(bpy.context, scene)
     core = addon.core
     rs = core.RayScene(v, t)
-    rays = core.sample_rays(ex.analysis, conftest.AJAR.points["back_room"], 150, strategy="portal", seed=3,
-                            visibility="through", scene=rs)  # what the origin sees through, as the bundle aims
+    rays = core.sample_portal_rays(ex.analysis, conftest.AJAR.points["back_room"], 150, scene=rs,
+                                   seed=3)  # what the origin sees through (the default), as the bundle aims
     out = core.trace_outcomes(ex.analysis, rs, rays)
     want = out.summary("portal", got["backend"])
     assert got == want
+    assert core.ray_bundle(ex.analysis, rs, conftest.AJAR.points["back_room"], 150, seed=3).stats == want
     curves = bpy.data.objects["OpenPortals Rays"].data
     oc = np.empty(150, np.int32)
     curves.attributes["outcome"].data.foreach_get("value", oc)
@@ -390,6 +393,7 @@ def test_reachable_from_cursor(ajar):
     bpy = ajar
     p = bpy.context.scene.openportals
     p.border = "SOLID"
+    p.reachable = "ALL"
     bpy.ops.openportals.extract()
     everything = p.stats
     bpy.context.scene.cursor.location = tuple(conftest.AJAR.points["back_room"])  # the main room is reached via the door
@@ -404,6 +408,25 @@ def test_reachable_from_cursor(ajar):
     for ob in [o for o in bpy.context.scene.objects if o.type in {"CAMERA", "LIGHT"}]:
         bpy.data.objects.remove(ob)
     _fails(bpy, "no camera")
+
+
+def test_the_merge_slider_recuts_the_shown_extraction(ajar):
+    bpy = ajar
+    p = bpy.context.scene.openportals
+    assert bpy.ops.openportals.extract() == {"FINISHED"}
+    before = p.stats
+    p.merge = 0.0  # the update re-cuts the remembered extraction: no new extraction
+    st = p.stats
+    assert "recut" in st["seconds"] and st["regions"] == before["paper_regions"] > before["regions"]
+    assert st["objects"] == before["objects"]  # what the extraction read is kept
+    assert len(bpy.data.collections["OpenPortals Portals"].objects) == st["portals"]
+    me = bpy.data.objects["OpenPortals Regions"].data
+    regions = np.empty(len(me.polygons), np.int32)
+    me.attributes["region"].data.foreach_get("value", regions)
+    assert regions.max() <= st["regions"] and (regions > before["regions"]).any()  # the paper's regions shown
+    p.merge = before["merge"]
+    assert p.stats["regions"] == before["regions"] and p.stats["portals"] == before["portals"]
+    assert len(bpy.data.collections["OpenPortals Portals"].objects) == before["portals"]
 
 
 def test_in_menus_for_f3_search_and_unregister_cleanly(addon):
@@ -440,7 +463,7 @@ def test_thread_preference_reaches_the_core(ajar, addon):
         assert bpy.context.scene.openportals.stats["threads"] == 1
         prefs.threads = 0  # every core
         bpy.ops.openportals.extract()
-        assert bpy.context.scene.openportals.stats["threads"] == addon.core.analysis.parallel.cpu_count()
+        assert bpy.context.scene.openportals.stats["threads"] == addon.core._runtime.threads.cpu_count()
     finally:
         prefs.threads = 0
 
@@ -449,7 +472,7 @@ def test_two_threads_sweep_in_a_worker_process_with_the_same_result(ajar, addon,
     """In Blender the worker processes start from its Python (sys.executable), import the
     installed extension's core from its folder, and give the one-thread extraction exactly."""
     bpy = ajar
-    workers = addon.core.analysis.workers
+    workers = addon.core._runtime.workers
     monkeypatch.setattr(workers, "MIN_VOXELS", 1)
     monkeypatch.setattr(workers, "MAX_WORKERS", 2)
     prefs = bpy.context.preferences.addons[addon.__name__].preferences
@@ -511,3 +534,31 @@ def test_overlay_colours_go_to_the_largest_regions_first(addon):
     assert slots[1:].tolist() == [i % objects.OVERLAY_COLOURS + 1 for i in range(len(many))]
     got_slots, colours = objects.region_palette(regions)
     assert np.array_equal(got_slots, objects.region_slots(regions)) and colours.shape == (5, 4)
+
+
+def test_panel_properties_and_command_line_are_made_from_the_declared_settings(addon):
+    """One declaration (core.options) gives the panel's label, tooltip, range and choices, and the
+    command line's help."""
+    import bpy
+    options = addon.core.options.OPTIONS
+    props = bpy.types.Scene.bl_rna.properties["openportals"].fixed_type.properties
+    for name, prop in (("resolution", "resolution"), ("merge", "merge"), ("budget_mb", "memory_budget_mb"),
+                       ("voxel_size", "voxel_size"), ("labeling", "labeling"), ("border", "border"),
+                       ("fill", "fill")):
+        o, p = options[name], props[prop]
+        assert (p.name, p.description) == (o.label, o.help), name
+        if o.choices:
+            assert [i.identifier for i in p.enum_items] == [v.upper() for v in o.values()], name
+            assert p.default == o.default.upper()
+        elif o.maximum is not None:
+            assert (p.hard_min, p.hard_max) == pytest.approx((o.minimum, o.maximum)), name
+    prefs = bpy.context.preferences.addons[addon.__name__].preferences.bl_rna.properties["threads"]
+    assert (prefs.hard_min, prefs.hard_max, prefs.description) == (0, 256, options["threads"].help)
+    from contextlib import redirect_stdout
+    from io import StringIO
+    text = StringIO()
+    with redirect_stdout(text):
+        assert addon.openportals_addon.cli.main(["extract", "--help"]) == 0
+    flat = " ".join(text.getvalue().split())
+    for name in ("resolution", "voxel_size", "budget_mb", "merge"):
+        assert " ".join(options[name].cli_help().split()) in flat, name

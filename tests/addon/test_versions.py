@@ -108,11 +108,18 @@ def _read_ply(path):
             props[element].append((w[2], {"float": "<f4", "int": "<i4", "uchar": "u1"}[w[1]]))
         elif w[0] == "property":
             assert w[2:4] == ["uchar", "int"], line
-            props[element].append(("n", "u1"))
-            props[element].append(("idx", "<i4", (4,)))
+            props[element].append(("idx", None))
     v = np.frombuffer(data, np.dtype(props["vertex"]), counts["vertex"], end)
-    f = np.frombuffer(data, np.dtype(props["face"]), counts["face"], end + v.nbytes)
-    assert end + v.nbytes + f.nbytes == len(data), "trailing bytes after the faces"
+    pos, faces = end + v.nbytes, []
+    tail = np.dtype([p for p in props["face"] if p[1] is not None])
+    for _ in range(counts["face"]):  # each face: its corner count, its corners, its properties
+        n = data[pos]
+        idx = np.frombuffer(data, "<i4", n, pos + 1)
+        faces.append((n, idx, np.frombuffer(data, tail, 1, pos + 1 + 4 * n)[0]))
+        pos += 1 + 4 * n + tail.itemsize
+    assert pos == len(data), "trailing bytes after the faces"
+    f = {"n": np.array([x[0] for x in faces]), "idx": [x[1] for x in faces]}
+    f.update({k: np.array([x[2][k] for x in faces]) for k in tail.names})
     return v, f
 
 
@@ -126,7 +133,7 @@ def test_export_reads_back(rooms, tmp_path):
     assert {int(p["id"]): tuple(p["regions"]) for p in graph["portals"]} == portals
     assert graph["grid"]["shape"] == bpy.context.scene.openportals.stats["shape"]
     v, f = _read_ply(tmp_path / "portals.ply")
-    assert (f["n"] == 4).all() and f["idx"].min() >= 0 and f["idx"].max() < len(v)
+    assert (f["n"] >= 4).all() and all(i.min() >= 0 and i.max() < len(v) for i in f["idx"])
     assert {int(i): (int(a), int(b)) for i, a, b in zip(f["portal_id"], f["region_a"], f["region_b"])} == portals
     gltf = json.loads((tmp_path / "portals.gltf").read_text())
     assert len(gltf["meshes"]) == len(portals)

@@ -191,7 +191,7 @@ def test_gui_under_xvfb(blender_root, installed_user, two_rooms_blend, tmp_path)
     new = [a - b for a, b in zip(stats["hues"], before["hues"])]
     assert stats["vivid"] > before["vivid"] + 5000, (before, stats)
     assert sum(n > 500 for n in new) >= 2, f"the overlay shows fewer than two hues in Solid mode: {new}"
-    # The README's picture: refreshed on request, so a test run leaves the work tree clean.
+    # docs/addon.md's picture (docs/screenshot_gui.png): refreshed on request, so a test run leaves the work tree clean.
     keep = REPO / "out" / "screenshot_gui.png"
     keep.parent.mkdir(exist_ok=True)
     shutil.copyfile(png, keep)

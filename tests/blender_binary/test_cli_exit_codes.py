@@ -1,5 +1,5 @@
-"""Exit codes of ``blender -b FILE.blend -c openportals extract ...`` in the real Blender 4.3
-(issue 11): the command line must tell the truth.
+"""Exit codes of ``blender -b FILE.blend -c openportals extract ...`` in the real Blender 4.3:
+the command line must tell the truth.
 
 - Blender could not open the requested .blend (missing or corrupt): exit 1, a message on
   stderr naming the file, nothing written (Blender itself falls back to its default cube and

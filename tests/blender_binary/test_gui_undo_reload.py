@@ -1,5 +1,5 @@
 """Undo and reload of an extraction in the interactive Blender 4.3 under Xvfb (gui_smoke.py's
-``undo`` and ``reload`` modes; issue 11).
+``undo`` and ``reload`` modes).
 
 - undo: Extract Portals as the button runs it (modal), then Ctrl+Z through Blender's event
   simulation: every datablock of every kind is as before; Ctrl+Shift+Z: the results are back.
