@@ -398,7 +398,7 @@ def markdown(result) -> str:
     L.append("")
     if "core_total_vs_cpp" in s:
         L.append(f"- core D+Ω+forest+labels+portals vs C++ D+Ω+forest at {s['core_total_vs_cpp']['n']}³-class grid: "
-                 f"**{s['core_total_vs_cpp']['ratio']:.2f}×** (issue 10: ≤ 1.0×); core D+Ω+forest alone: "
+                 f"**{s['core_total_vs_cpp']['ratio']:.2f}×** (goal: ≤ 1.0×); core D+Ω+forest alone: "
                  f"{s['core_D_plus_opening_vs_cpp']['ratio']:.2f}×"
                  + (f"; in CPU time, total vs C++: {s['core_total_vs_cpp_cpu_time']['ratio']:.2f}×"
                     if "core_total_vs_cpp_cpu_time" in s else ""))
@@ -416,7 +416,7 @@ def markdown(result) -> str:
     if "core_total_vs_cpp_omp" in s:
         o = s["core_total_vs_cpp_omp"]
         L.append(f"- core total vs OpenMP C++ D+Ω+forest ({o['threads']} threads) at {o['n']}³: **{o['ratio']:.2f}×** "
-                 "(issue 10: ≤ 2.0×); OpenMP C++ D+Ω+forest per size: "
+                 "(goal: ≤ 2.0×); OpenMP C++ D+Ω+forest per size: "
                  + ", ".join(f"{r['n']}: {r['cpp_omp']['distance'] + r['cpp_omp']['opening']:.3f} s"
                              for r in rows if "distance" in r.get("cpp_omp", {})))
     L.append("- CPU seconds of the whole analysis (core) / of D+Ω+forest (C++): "

@@ -9,7 +9,7 @@ Each measurement is one ``core.analyze`` (default settings, ``--threads`` thread
 default; with more, the worker processes are started before the timing) in a fresh process
 importing the core of one checkout; the two checkouts take turns ``--repeat`` times, so load
 from other work falls on both. The grids are those of ``bench/bench_memory.py``. Every run
-prints a SHA-256 of its outputs (labels, paper labels, region roots, leaf roots, the portals'
+prints a SHA-256 of its outputs (D, Ω, the forest, labels, paper labels, region roots, leaf roots, the portals'
 pairs, faces and their order, areas, passage radii, centroids and normals, the region graphs,
 the hierarchy, counts and dtypes; not the thread and process counts); the table says whether the
 two checkouts' digests agree.
@@ -39,7 +39,8 @@ def digest(res) -> str:
         h.update(f"{a.dtype}{a.shape}".encode())
         h.update(a.tobytes())
 
-    for a in (res.labels, res.paper_labels, res.region_roots, res.leaf_roots):
+    for a in (res.distance, res.opening, res.parents, res.labels, res.paper_labels, res.region_roots,
+              res.leaf_roots):
         put(a)
     for portals in (res.portals, res.leaf_portals):
         for p in portals:

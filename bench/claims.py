@@ -10,9 +10,9 @@ geometry, ``reach`` = entered the target room (its box in ``scene.areas``) befor
 ``reach_region`` = crossed the target point's region.
 :func:`run_case` is what tests/core/test_claims.py calls, at low resolution.
 
-``--reach`` measures target-directed portal reach on the product's merged regions (issue 12):
+``--reach`` measures target-directed portal reach on the product's merged regions:
 for :data:`REACH_CASES`, at every resolution that keeps the scene's narrowest passage at least
-2 voxels wide, for each ``visibility`` mode of :func:`core.sample_rays` (with the scene's
+2 voxels wide, for each ``visibility`` mode of :func:`core.sample_portal_rays` (with the scene's
 triangles), over seeds: ``box`` = the ray passes the target room's box before it hits geometry
 (:func:`core.reaches_box`), ``region`` = its first new region is the target's, ``either``.
 """
@@ -31,7 +31,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import core  # noqa: E402
-from core.rays import routes, tracing  # noqa: E402
+from core.rays import routes  # noqa: E402
 from core.scenes import samples  # noqa: E402
 
 
@@ -89,24 +89,25 @@ def run_case(case: Case, resolution=None, rays=128, seed=0, merge=0.0):
     o = s.points[case.origin]
     tgt_pt = s.points[case.target]
     goal = res.region_at(tgt_pt)
-    kw = {k: (tgt_pt if k == "target" else v) for k, v in case.portal_kw}
-    variants = [("local", dict(strategy="local")),
-                ("portal", dict(strategy="portal", **kw)),
-                ("portal+visibility", dict(strategy="portal", visibility=True, **kw))]
-    if "target" in kw:
-        variants.append(("portal hop 2", dict(strategy="portal", hop=2, **kw)))
+    aim = tgt_pt if dict(case.portal_kw).get("target") else None
+    # the paper's portal sampling on every face (visibility=False), and on the faces seen (True)
+    variants = [("local", core.sample_local_rays, {}),
+                ("portal", core.sample_portal_rays, dict(aim=aim, visibility=False)),
+                ("portal+visibility", core.sample_portal_rays, dict(aim=aim, visibility=True))]
+    if aim is not None:
+        variants.append(("portal hop 2", core.sample_portal_rays, dict(aim=core.Route(aim, hop=2), visibility=False)))
     rows = []
-    for label, args in variants:
+    for label, sample, args in variants:
         t = time.perf_counter()
         try:
-            r = core.sample_rays(res, o, rays, seed=seed, **args)
+            r = sample(res, o, rays, seed=seed, **args)
         except ValueError as e:
             rows.append(dict(strategy=label, rays=0, exit=float("nan"), reach=float("nan"), reach_region=float("nan"),
                              hit_first=float("nan"), seconds=time.perf_counter() - t, error=str(e)))
             continue
         ts = time.perf_counter() - t
         out = core.trace_outcomes(res, scene, r)
-        reach = float(tracing.reaches_box(r, out, *s.areas[case.target]).mean())
+        reach = float(core.reaches_box(r, out, *s.areas[case.target]).mean())
         rows.append(dict(strategy=label, rays=len(r), exit=out.exit_rate, reach=reach,
                          reach_region=out.reach_rate(goal),
                          hit_first=float(out.hit_first.mean()), seconds=ts, error=""))
@@ -135,11 +136,11 @@ def target_reach(scene_name, origin, target, resolution, visibility, seeds=range
         t = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", core.ShadowWarning)
-            r = core.sample_rays(res, o, rays, strategy="portal", target=tgt, visibility=visibility,
-                                 scene=scene if visibility else None, seed=seed)
+            r = core.sample_portal_rays(res, o, rays, aim=tgt, visibility=visibility,
+                                        scene=scene if visibility else None, seed=seed)
         ms = 1000 * (time.perf_counter() - t)
         hits = core.trace_outcomes(res, scene, r)
-        box = tracing.reaches_box(r, hits, *s.areas[target])
+        box = core.reaches_box(r, hits, *s.areas[target])
         region = hits.first_region == goal
         out.append(dict(box=float(box.mean()), region=float(region.mean()),
                         either=float((box | region).mean()), ms=ms))

@@ -7,23 +7,27 @@ The operator, the command line, the demo and the tests all call :func:`extract` 
 
 from __future__ import annotations
 
+import hashlib
+import math
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from types import SimpleNamespace
 
 import numpy as np
 
-from .analysis import workers
-from .analysis.parallel import resolve_threads
-from .analysis.pipeline import analyze_checked
+from ._runtime import workers
+from ._runtime.threads import resolve_threads
+from .analysis.hierarchy import cut_hierarchy
+from .analysis.pipeline import analyze, merge_regions
 from .analysis.result import AnalysisResult
-from .budget import bytes_per_voxel, suggest_resolution
+from .budget import expected_bytes, suggest_resolution
 from .io.ngons import NGons, portal_ngons
-from .io.polygons import Polygons, overlay_polygons, portal_polygons
+from .io.polygons import Polygons, overlay_polygons
 from .settings import Settings
 from .voxels.grid import VoxelGrid
 from .voxels.mesh import Mesh, clean_mesh
-from .voxels.reachable import keep_reachable
+from .voxels.reachable import keep_reachable, keep_space
 from .voxels.voxelize import grid_geometry, mesh_box, voxelize_checked
 
 STAGES = ("voxelize", "analyze", "polygons")
@@ -42,18 +46,26 @@ class Extraction:
     settings : the :class:`Settings` of the run.
     mesh : the :class:`core.voxels.mesh.Mesh` after the triangle policy (what was skipped).
     analysis : :class:`core.AnalysisResult`; its ``grid`` is the voxel grid analysed.
-    portal_polygons, overlay_polygons : :class:`core.io.polygons.Polygons` (world rectangles).
-    portal_ngons : :class:`core.io.ngons.NGons`, the portals as simple polygons.
+    portal_ngons : :class:`core.io.ngons.NGons`, the portals as simple polygons, world units:
+        the one portal geometry of every export (PLY, JSON, glTF, USD) and of the Blender objects.
+    overlay_polygons : :class:`core.io.polygons.Polygons`, the region overlay's world rectangles:
+        those of the paper's regions, ``group`` the region of the chosen level, so that a re-cut
+        (:meth:`with_merge`) only renumbers them.
     stats : dict, what a panel, a report or the JSON shows (counts, seconds, memory).
+    leaf_overlay : the overlay of the paper's regions (``group`` their label), which
+        :meth:`with_merge` regroups.
+    ngon_cache : each portal's n-gons by its faces, shared with the re-cuts: a portal that
+        two levels share is traced once.
     """
 
     settings: Settings
     mesh: Mesh = field(repr=False)
     analysis: AnalysisResult = field(repr=False)
-    portal_polygons: Polygons = field(repr=False)
-    overlay_polygons: Polygons = field(repr=False)
     portal_ngons: NGons = field(repr=False)
+    overlay_polygons: Polygons = field(repr=False)
     stats: dict
+    leaf_overlay: Polygons | None = field(default=None, repr=False)
+    ngon_cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def grid(self) -> VoxelGrid:
@@ -71,9 +83,127 @@ class Extraction:
     def regions(self) -> tuple:
         return self.analysis.regions
 
+    def with_merge(self, merge: float) -> "Extraction":
+        """The same run cut at another level of the region hierarchy: no voxelizing, no
+        analysis, only :func:`core.merge_regions` and the polygons. Equal, in labels, portals,
+        regions and polygons, to :func:`extract` with ``settings.replace(merge=merge)``.
 
-def settings_grid(mesh: Mesh, settings: Settings) -> VoxelGrid:
-    """Voxelize ``mesh`` as ``settings`` ask, refusing grids over the budget before allocating."""
+        Examples
+        --------
+        >>> import numpy as np, core
+        >>> from core.scenes.samples import box
+        >>> v, t = box((0, 0, 0), (4, 1, 1))
+        >>> ex = core.extract(v, t, core.Settings(resolution=16))
+        >>> ex.with_merge(0).stats["regions"] == core.extract(v, t, ex.settings.replace(merge=0)).stats["regions"]
+        True
+        """
+        t0 = time.perf_counter()
+        res = merge_regions(self.analysis, merge)
+        seconds = dict(self.stats["seconds"], merge=res.stats["seconds"]["merge"])
+        t = time.perf_counter()
+        leaf = self.leaf_overlay if self.leaf_overlay is not None else leaf_overlay(res)
+        op, pn = regrouped_overlay(leaf, res), cached_portal_ngons(res, self.ngon_cache)
+        seconds["polygons"] = time.perf_counter() - t
+        seconds["recut"] = time.perf_counter() - t0
+        settings = self.settings.replace(merge=res.merge)
+        stats = dict(self.stats, **_level_stats(res, pn, op), seconds={k: round(x, 4) for k, x in seconds.items()})
+        return Extraction(settings, self.mesh, res, pn, op, stats, leaf, self.ngon_cache)
+
+
+def cached_portal_ngons(res: AnalysisResult, cache: dict) -> NGons:
+    """:func:`core.io.ngons.portal_ngons`, each portal looked up in ``cache`` by its faces
+    first and the others traced together (``group``: the portal's index, as there; polygons
+    portal by portal)."""
+    if not res.portals:
+        return portal_ngons(res)
+    keys = [hashlib.blake2b(p.faces.tobytes(), digest_size=16).digest() for p in res.portals]
+    new = [i for i, k in enumerate(keys) if k not in cache]
+    if new:
+        traced = portal_ngons(SimpleNamespace(portals=tuple(res.portals[i] for i in new), origin=res.origin,
+                                              voxel_size=res.voxel_size))
+        for g, part in enumerate(_split_ngons(traced, len(new))):
+            cache[keys[new[g]]] = part
+    parts = [replace(cache[k], group=np.full(len(cache[k]), i, np.int32)) for i, k in enumerate(keys)]
+    return NGons(*(np.concatenate([getattr(g, f) for g in parts])
+                   for f in ("vertices", "sizes", "axis", "normal", "group", "area")))
+
+
+def _split_ngons(ng: NGons, groups: int) -> list:
+    """``ng``'s polygons of each group 0..groups-1, in their order, as separate NGons."""
+    start = np.concatenate([[0], np.cumsum(ng.sizes)])
+    out = []
+    for g in range(groups):
+        sel = np.flatnonzero(ng.group == g)
+        corners = np.concatenate([np.arange(start[i], start[i + 1]) for i in sel]) if len(sel) else []
+        out.append(NGons(ng.vertices[np.asarray(corners, np.int64)], ng.sizes[sel], ng.axis[sel], ng.normal[sel],
+                         ng.group[sel], ng.area[sel]))
+    return out
+
+
+def leaf_overlay(res: AnalysisResult, threads: int = 1) -> Polygons:
+    """The overlay rectangles of the paper's regions (``group``: their label)."""
+    return overlay_polygons(SimpleNamespace(grid=res.grid, labels=res.paper_labels, origin=res.origin,
+                                            voxel_size=res.voxel_size), threads)
+
+
+def _polygons(res: AnalysisResult, threads: int, cache: dict):
+    """The paper's regions' overlay and the portals' n-gons, side by side where there are threads:
+    the overlay's NumPy passes (on the pool, releasing the GIL) while the n-gons' tracing (Python)
+    runs here."""
+    if threads <= 1:
+        return leaf_overlay(res), cached_portal_ngons(res, cache)
+    done = {}
+
+    def overlay():
+        try:
+            done["leaf"] = leaf_overlay(res, threads)
+        except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread
+            done["error"] = exc
+
+    worker = threading.Thread(target=overlay, name="openportals-overlay")
+    worker.start()
+    try:
+        pn = cached_portal_ngons(res, cache)
+    finally:
+        worker.join()
+    if "error" in done:
+        raise done["error"]
+    return done["leaf"], pn
+
+
+def regrouped_overlay(leaf: Polygons, res: AnalysisResult) -> Polygons:
+    """``leaf``'s rectangles, each in the region of ``res``'s level its leaf lies in."""
+    if res.merge == 0:
+        return leaf
+    return replace(leaf, group=cut_hierarchy(res.hierarchy, res.merge)[leaf.group].astype(leaf.group.dtype))
+
+
+def settings_grid(mesh: Mesh, settings: Settings, counted: bool = False, geometry=None) -> VoxelGrid:
+    """Voxelize ``mesh`` as ``settings`` ask, refusing grids over the budget before allocating.
+
+    ``counted``: model only the space that counts (``settings.space``, as :func:`extract`
+    does); else only the seeds' spaces, where seeds are given. ``geometry``:
+    :func:`settings_geometry`'s, where the caller has it already."""
+    s = settings
+    grid = voxelize_checked(mesh, geometry or settings_geometry(mesh, s), max_bytes=s.max_bytes, fill=s.fill)
+    seeds = grid.to_voxel(np.asarray(s.seeds)) if s.seeds else None
+    if counted and s.space == "reachable" and grid.solid.any() and not grid.solid.all():
+        solid, voxels, spaces = keep_space(grid.solid, seeds, s.border)
+        grid = grid.with_solid(solid, unreachable_voxels=voxels, sealed_spaces=spaces)
+    elif seeds is not None:
+        empty = int((~grid.solid).sum())
+        solid = keep_reachable(grid.solid, seeds)
+        grid = grid.with_solid(solid, unreachable_voxels=empty - int((~solid).sum()))
+    if not grid.solid.any():
+        raise ValueError("no scene voxel: the geometry lies outside the bounds")
+    if grid.solid.all():
+        raise ValueError("the grid has no empty space: every voxel is inside the scene")
+    return grid
+
+
+def settings_geometry(mesh: Mesh, settings: Settings) -> tuple:
+    """The grid's frame as ``settings`` ask (:func:`core.voxels.voxelize.grid_geometry`'s
+    ``(origin, voxel_size, shape, asked, extent, padding)``), before anything is allocated."""
     s = settings
     resolution = None if s.voxel_size is not None else s.resolution
     bounds = None if s.bounds is None else np.asarray(s.bounds)
@@ -82,17 +212,7 @@ def settings_grid(mesh: Mesh, settings: Settings) -> VoxelGrid:
         resolution = max(1, suggest_resolution(hi - lo, s.narrowest_opening, voxels_across=3,
                                                padding=s.padding if bounds is None else 0,
                                                max_bytes=s.max_bytes))
-    geometry = grid_geometry(mesh, resolution, s.voxel_size, bounds, s.padding)
-    grid = voxelize_checked(mesh, *geometry, max_bytes=s.max_bytes, fill=s.fill)
-    if s.seeds:
-        empty = int((~grid.solid).sum())
-        solid = keep_reachable(grid.solid, grid.to_voxel(np.asarray(s.seeds)))
-        grid = grid.with_solid(solid, unreachable_voxels=empty - int((~solid).sum()))
-    if not grid.solid.any():
-        raise ValueError("no scene voxel: the geometry lies outside the bounds")
-    if grid.solid.all():
-        raise ValueError("the grid has no empty space: every voxel is inside the scene")
-    return grid
+    return grid_geometry(mesh, resolution, s.voxel_size, bounds, s.padding)
 
 
 def extract_stages(vertices, triangles, settings: Settings | None = None):
@@ -104,50 +224,48 @@ def extract_stages(vertices, triangles, settings: Settings | None = None):
     yield "voxelize", 0.0
     t = time.perf_counter()
     threads = resolve_threads(settings.threads)
-    sized = (settings.voxel_size, settings.narrowest_opening) != (None, None)  # the resolution unknown yet
-    if sized or settings.resolution ** 3 >= workers.MIN_VOXELS:
-        workers.warm(threads)  # the analysis' worker processes start while the scene is voxelized
     mesh = clean_mesh(vertices, triangles)
-    grid = settings_grid(mesh, settings)
+    geometry = settings_geometry(mesh, settings)
+    if math.prod(geometry[2]) >= workers.MIN_VOXELS:  # the fitted grid's size, as the analysis decides
+        workers.warm(threads)  # its worker processes start while the scene is voxelized
+    grid = settings_grid(mesh, settings, counted=True, geometry=geometry)
     seconds["voxelize"] = time.perf_counter() - t
 
     yield "analyze", 0.3
     t = time.perf_counter()
-    res = analyze_checked(grid, settings.border, settings.labeling, threads, settings.merge)
+    res = analyze(grid, settings.border, merge=settings.merge, labeling=settings.labeling,
+                  max_bytes=settings.max_bytes, threads=threads)
     seconds.update({k: float(x) for k, x in res.stats["seconds"].items()})
     seconds["analyze"] = time.perf_counter() - t
 
     yield "polygons", 0.8
     t = time.perf_counter()
-    # Portal meshes take n-gons (one polygon per hole-free planar patch); the overlay keeps the
-    # faster rectangles: it is a picture, not geometry anyone samples.
-    pp, op, pn = portal_polygons(res), overlay_polygons(res), portal_ngons(res)
+    # The portals as n-gons (one polygon per hole-free planar patch), for every export and object;
+    # the overlay keeps the faster rectangles: it is a picture, not geometry anyone samples.
+    cache = {}
+    leaf, pn = _polygons(res, threads, cache)
+    op = regrouped_overlay(leaf, res)
     seconds["polygons"] = time.perf_counter() - t
     seconds["total"] = time.perf_counter() - t0
-    stats = _stats(settings, mesh, res, pp, op, pn, seconds)
-    return Extraction(settings, mesh, res, pp, op, pn, stats)
+    stats = _stats(settings, mesh, res, pn, op, seconds)
+    return Extraction(settings, mesh, res, pn, op, stats, leaf, cache)
 
 
-def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
+def _stats(settings, mesh, res, pn, op, seconds) -> dict:
     grid = res.grid
     return {
         "shape": list(grid.shape),
         "voxel_size": grid.voxel_size,
         "voxels": int(grid.solid.size),
         "scene_voxels": int(grid.solid.sum()),
-        "regions": len(res.regions),
         "paper_regions": res.stats["paper_regions"],
-        # regions with no portal: air sealed inside a hollow object (Fill Solids fills them) or a
-        # closed room of its own
-        "sealed_regions": sum(1 for r in res.regions if not r.neighbours) if len(res.regions) > 1 else 0,
-        "merge": res.merge,
-        "portals": len(res.portals),
-        "portal_faces": int(sum(p.face_count for p in res.portals)),
-        "portal_polygons": len(pp),
-        "overlay_polygons": len(op),
-        "portal_ngons": len(pn),
-        "memory_mb": round(grid.solid.size * bytes_per_voxel() / 2**20, 1),
-        "result_mb": round((grid.solid.nbytes + res.nbytes) / 2**20, 1),
+        # the empty spaces left out as sealed (space="reachable": not the camera's, the
+        # lights' or the largest) and their voxels
+        "sealed": {"spaces": grid.sealed_spaces, "voxels": grid.unreachable_voxels},
+        "space": settings.space,
+        # what the run is expected to add to the peak memory (the budget's bound is larger)
+        "memory_mb": round(expected_bytes(grid.solid.size, int(grid.solid.size - grid.solid.sum()),
+                                          res.stats.get("processes", 0)) / 2**20, 1),
         "seconds": {k: round(x, 4) for k, x in seconds.items()},
         "triangles": int(len(mesh.triangles)),
         "skipped_triangles": mesh.skipped,
@@ -162,6 +280,23 @@ def _stats(settings, mesh, res, pp, op, pn, seconds) -> dict:
         "reassigned_voxels": res.stats["reassigned_voxels"],
         "threads": res.stats["threads"],
         "processes": res.stats.get("processes", 0),
+        **_level_stats(res, pn, op),
+    }
+
+
+def _level_stats(res, pn, op) -> dict:
+    """The stats that change with the level of the region hierarchy."""
+    return {
+        "regions": len(res.regions),
+        # regions with no portal: a closed room of its own among the spaces modelled (with
+        # space="all", also the air sealed inside hollow objects: Fill Solids fills them)
+        "sealed_regions": sum(1 for r in res.regions if not r.neighbours) if len(res.regions) > 1 else 0,
+        "merge": res.merge,
+        "portals": len(res.portals),
+        "portal_faces": int(sum(p.face_count for p in res.portals)),
+        "portal_polygons": len(pn),
+        "overlay_polygons": len(op),
+        "result_mb": round((res.grid.solid.nbytes + res.nbytes) / 2**20, 1),
     }
 
 

@@ -26,7 +26,10 @@ class VoxelGrid:
     filled_voxels : int
         Voxels made scene by the solid fill (0 unless ``fill=True``).
     unreachable_voxels : int
-        Empty voxels made scene by :func:`core.keep_reachable` (0 unless it was applied).
+        Empty voxels made scene by :func:`core.keep_reachable` or
+        :func:`core.voxels.reachable.keep_space` (0 unless one was applied): the sealed air.
+    sealed_spaces : int
+        The 6-connected empty spaces :func:`core.voxels.reachable.keep_space` made scene.
 
     Notes
     -----
@@ -42,6 +45,7 @@ class VoxelGrid:
     non_finite_triangles: int = 0
     filled_voxels: int = 0
     unreachable_voxels: int = 0
+    sealed_spaces: int = 0
 
     def __post_init__(self):
         object.__setattr__(self, "origin", np.asarray(self.origin, np.float64).reshape(3))
@@ -124,3 +128,13 @@ def as_solid(solid) -> np.ndarray:
             )
         arr = arr != 0
     return np.ascontiguousarray(arr)
+
+
+def face_voxels(shape, faces):
+    """Flat C-order indices of the two voxels on each side of each face row (i, j, k, axis)."""
+    strides = np.array([shape[1] * shape[2], shape[2], 1], np.int64)
+    lo = faces[:, 0].astype(np.int64)  # column by column: an integer matmul is 2x slower
+    lo *= strides[0]
+    lo += faces[:, 1].astype(np.int64) * strides[1]
+    lo += faces[:, 2]
+    return lo, lo + strides[faces[:, 3]]

@@ -1,4 +1,4 @@
-"""Leak-free voxelization of a triangle mesh, and the reachable empty space (issue 3).
+"""Leak-free voxelization of a triangle mesh, and the reachable empty space.
 
 The first stage: world-space triangles in, a boolean grid ``solid[x, y, z]`` out (True =
 scene voxel, the paper's S), such that no 6-connected path of empty voxels crosses a surface.
@@ -86,13 +86,14 @@ def voxelize(vertices, triangles, *, resolution=None, voxel_size=None, bounds=No
     resolution, voxel_size, padding, bounds = check_size(resolution, voxel_size, padding, bounds)
     mesh = clean_mesh(vertices, triangles)
     geometry = grid_geometry(mesh, resolution, voxel_size, bounds, padding)
-    return voxelize_checked(mesh, *geometry, max_bytes=max_bytes, fill=fill)
+    return voxelize_checked(mesh, geometry, max_bytes=max_bytes, fill=fill)
 
 
-def voxelize_checked(mesh, origin, size, shape, asked="", extent=None, padding=0, *, max_bytes=None,
-                     fill=False) -> VoxelGrid:
-    """:func:`voxelize` after its arguments are checked: ``mesh`` from :func:`clean_mesh`, the
-    grid from :func:`grid_geometry`. The budget is checked here, before anything is allocated."""
+def voxelize_checked(mesh, geometry, *, max_bytes=None, fill=False) -> VoxelGrid:
+    """:func:`voxelize` after its arguments are checked: ``mesh`` from :func:`clean_mesh`,
+    ``geometry`` the grid's ``(origin, size, shape, asked, extent, padding)`` from
+    :func:`grid_geometry`. The budget is checked here, before anything is allocated."""
+    origin, size, shape, asked, extent, padding = geometry
     check_budget(shape, max_bytes, extent, padding, asked)
     corners = corner_columns(mesh.vertices, mesh.triangles)  # [coordinate, corner, triangle]
     lo = np.array([corners[c].min() for c in range(3)])

@@ -81,7 +81,7 @@ def test_concave_region_hides_the_door_portal():
 
 
 def test_through_sampling_reaches_the_target_room_on_merged_regions():
-    """Issue 12: ajar door back room -> main room >= 0.95 and corridor -> hall >= 0.80 on the
+    """Targets: ajar door back room -> main room >= 0.95 and corridor -> hall >= 0.80 on the
     default merged regions, rays aimed through what the origin sees through (bench/claims.py
     --reach: 0.95-1.00 at every open resolution 64-512); 'auto' falls short of the door's goal."""
     for (scene, origin, target), resolution, goal in ((claims.REACH_CASES[0], 96, 0.95),

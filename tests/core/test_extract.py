@@ -29,9 +29,9 @@ def extraction():
 def test_ply_round_trip(extraction, tmp_path):
     p = exchange.write_ply(tmp_path / "p.ply", extraction)
     d = exchange.read_ply(p)
-    pp = extraction.portal_polygons
-    assert d["faces"].shape == (len(pp), 4)
-    assert np.allclose(d["vertices"][d["faces"]], pp.corners, atol=1e-5)
+    ng = extraction.portal_ngons
+    assert [len(f) for f in d["faces"]] == ng.sizes.tolist()  # the n-gons, in order
+    assert np.allclose(d["vertices"][np.concatenate(d["faces"])], ng.vertices, atol=1e-5)
     pairs = {i: p.regions for i, p in enumerate(extraction.portals)}
     for pid, a, b in zip(d["portal_id"], d["region_a"], d["region_b"]):
         assert pairs[int(pid)] == (a, b)
@@ -54,10 +54,13 @@ def test_json_round_trip(extraction, tmp_path):
         assert {int(k) for k in r["neighbours"]} == set(R.neighbours)
     for p, P in zip(d["portals"], extraction.portals):
         assert tuple(p["regions"]) == P.regions
-        poly = np.array(p["polygons"])
-        assert poly.shape[1:] == (4, 3)
-        e1, e2 = poly[:, 1] - poly[:, 0], poly[:, 3] - poly[:, 0]
-        assert np.linalg.norm(np.cross(e1, e2), axis=1).sum() == pytest.approx(p["area"])
+        area = 0.0
+        for ring, axis in zip(p["polygons"], p["polygon_axes"]):  # simple polygons on an axis plane
+            ring = np.array(ring)
+            assert ring.shape[1] == 3 and len(ring) >= 4 and np.ptp(ring[:, axis]) < 1e-9
+            x, y = (ring[:, a] for a in range(3) if a != axis)
+            area += 0.5 * abs(x @ np.roll(y, -1) - y @ np.roll(x, -1))
+        assert area == pytest.approx(p["area"])
     with pytest.raises(ValueError):
         (tmp_path / "x.json").write_text('{"schema": "other"}')
         exchange.read_json(tmp_path / "x.json")
@@ -120,3 +123,18 @@ def test_job_runs_in_a_thread_and_cancels():
     assert job.wait(60) and job.result is None and job.error is None
     job = core.Job(v, t, core.Settings(resolution=3000, max_bytes=10 * 2**20))
     assert job.wait(60) and isinstance(job.error, ValueError)
+
+
+def test_ply_writes_and_reads_polygons_of_any_corner_count(tmp_path):
+    """An L-shaped portal patch is one hexagon: the PLY keeps it whole, beside a quad."""
+    from types import SimpleNamespace
+    hexagon = [[0, 0, 0], [2, 0, 0], [2, 1, 0], [1, 1, 0], [1, 2, 0], [0, 2, 0]]
+    quad = [[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]
+    ng = core.io.NGons(np.array(hexagon + quad, float), np.array([6, 4]), np.array([2, 2], np.int8),
+                       np.array([1, 1], np.int8), np.array([1, 0], np.int32), np.array([3.0, 1.0]))
+    portals = [SimpleNamespace(regions=(1, 2)), SimpleNamespace(regions=(2, 3))]
+    d = exchange.read_ply(exchange.write_ply(tmp_path / "n.ply", SimpleNamespace(portal_ngons=ng, portals=portals)))
+    assert [f.tolist() for f in d["faces"]] == [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9]]
+    assert np.allclose(d["vertices"], hexagon + quad)
+    assert d["portal_id"].tolist() == [1, 0] and d["region_a"].tolist() == [2, 1]
+    assert np.allclose(d["area"], [3.0, 1.0])

@@ -11,8 +11,8 @@ import trimesh
 
 import core
 from core import VoxelGrid, budget, keep_reachable, voxelize
+from core.rays.triangles import RayScene, embree_available
 from core.voxels.mesh import degenerate
-from core.voxels.raytrace import RayScene, embree_available
 from tests.core.scenes import read_obj, scene_path, skip_reason
 
 # --- closed and thin test meshes; each comes with "surely inside" for points in its frame ---
@@ -481,7 +481,7 @@ def test_budget_covers_what_the_analysis_allocates():
         tracemalloc.stop()
     # what core.analyze(max_bytes=...) assumes for this grid: per voxel plus the fixed part
     # (at 96³ the chunked reductions' few MB weigh about 10 bytes a voxel)
-    assert peak <= budget.analysis_bytes(solid.shape, core.analysis.parallel.cpu_count())
+    assert peak <= budget.analysis_bytes(solid.shape, core._runtime.threads.cpu_count())
 
 
 def test_budget_helpers():
