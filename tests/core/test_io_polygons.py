@@ -167,11 +167,56 @@ def _inside(ring, points):
     return crosses.sum(1) % 2 == 1
 
 
+_EDGES = ngons_mod._EDGES
+
+
+def _trace_oracle(u, v):
+    """Oracle, one set at a time: the boundary of a 4-connected set of unit squares at ``(u, v)`` as one counter-clockwise
+    loop of corners (collinear corners dropped), or None if it has a hole or a pinch (two squares
+    touching only at a corner), which one simple polygon cannot represent. The loop starts at its
+    smallest corner (by u, then v)."""
+    u = np.asarray(u, np.int64)
+    v = np.asarray(v, np.int64)
+    u0, v0 = int(u.min()), int(v.min())
+    x, y = u - u0 + 1, v - v0 + 1
+    span = int(y.max()) + 2
+    img = np.zeros((int(x.max()) + 2, span), bool)
+    img[x, y] = True
+    # each edge of a square where the square beside it is empty, as the keys of its two corners
+    # (corner (i, j) is the key (i - u0) * span + (j - v0))
+    base = x * span + y - span - 1
+    starts, ends = [], []
+    for (du, dv), (a0, a1), (b0, b1) in _EDGES:
+        free = base[~img[x + du, y + dv]]
+        starts.append(free + (a0 * span + a1))
+        ends.append(free + (b0 * span + b1))
+    start, end = np.concatenate(starts), np.concatenate(ends)
+    order = np.argsort(start, kind="stable")
+    ordered = start[order]
+    if (ordered[1:] == ordered[:-1]).any():
+        return None  # pinch: two boundary edges leave one corner
+    succ = order[np.searchsorted(ordered, end)].tolist()  # the edge that leaves each edge's end
+    first = int(order[0])
+    loop, i = [first], succ[first]
+    while i != first:
+        loop.append(i)
+        i = succ[i]
+    if len(loop) != len(start):
+        return None  # more than one loop: a hole
+    key = start[loop]
+    ring = np.stack([key // span + u0, key % span + v0], 1)
+    prev, after = np.roll(ring, 1, axis=0), np.roll(ring, -1, axis=0)
+    turn = ((ring[:, 0] - prev[:, 0]) * (after[:, 1] - ring[:, 1])
+            != (ring[:, 1] - prev[:, 1]) * (after[:, 0] - ring[:, 0]))
+    return ring[turn]
+
+
+
 @pytest.mark.parametrize("seed", range(20))
 def test_a_traced_loop_encloses_exactly_its_squares(seed):
     """ngons' boundary tracing on random 4-connected sets of squares: where the set has no hole and
     no pinch (two squares touching only at a corner) the loop is counter-clockwise, its area is the
-    square count and every square's centre is inside it; otherwise there is no loop."""
+    square count and every square's centre is inside it; otherwise the set is reported, with no loop."""
     import cc3d
     rng = np.random.default_rng(seed)
     for _ in range(25):
@@ -185,10 +230,52 @@ def test_a_traced_loop_encloses_exactly_its_squares(seed):
                 (pad[1:, :-1] & pad[:-1, 1:] & ~pad[:-1, :-1] & ~pad[1:, 1:])
         hole = cc3d.connected_components((~pad).astype(np.uint8), connectivity=4).max() > 1
         u, v = np.nonzero(one)
-        ring = ngons_mod._trace(u + 3, v - 2)
+        loops = ngons_mod._traced_loops(np.zeros(len(u), np.int64), u + 3, v - 2)
         if pinch.any() or hole:
-            assert ring is None
+            assert loops.bad.tolist() == [0] and len(loops.sizes) == 0
             continue
+        assert loops.bad.size == 0 and loops.sizes.tolist() == [len(loops.u)]
+        ring = np.stack([loops.u, loops.v], 1)
         x, y = ring[:, 0].astype(float), ring[:, 1].astype(float)
-        assert 0.5 * (x @ np.roll(y, -1) - y @ np.roll(x, -1)) == pytest.approx(len(u))
+        assert 0.5 * (x @ np.roll(y, -1) - y @ np.roll(x, -1)) == pytest.approx(len(u)) == loops.area[0]
         assert _inside(ring.astype(float), np.stack([u + 3.5, v - 1.5], 1)).all()
+        assert np.array_equal(ring, _trace_oracle(u + 3, v - 2))
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_loops_traced_at_once_are_the_oracle_s_component_by_component(seed):
+    """Many keys traced together give, key by key, the one-set oracle's loop of each 4-connected
+    component in the order of their smallest squares; a key where a component has a hole or a
+    pinch, or where two touch at a corner, is reported instead, for ngons_from_squares to trace
+    component by component (on 2000 random sets of keys)."""
+    import cc3d
+    rng = np.random.default_rng(seed)
+    for _ in range(200):
+        keys, us, vs, want = [], [], [], {}
+        for k in sorted(rng.choice(40, rng.integers(1, 6), replace=False)):
+            m = rng.random(tuple(rng.integers(1, 9, 2))) < rng.uniform(0.3, 1.0)
+            if not m.any():
+                continue
+            du, dv = rng.integers(-5, 5, 2)
+            comp = cc3d.connected_components(m.astype(np.uint8), connectivity=4)
+            rings = [_trace_oracle(*(np.nonzero(comp == c) + np.array([[du], [dv]]))) for c in range(1, comp.max() + 1)]
+            pad = np.pad(m, 1)  # two components touching at a corner: traced apart, as holed sets are
+            touch = ((pad[:-1, :-1] & pad[1:, 1:] & ~pad[1:, :-1] & ~pad[:-1, 1:])
+                     | (pad[1:, :-1] & pad[:-1, 1:] & ~pad[:-1, :-1] & ~pad[1:, 1:])).any()
+            want[int(k)] = None if touch or any(r is None for r in rings) else rings
+            u, v = np.nonzero(m)
+            keys.append(np.full(len(u), k)), us.append(u + du), vs.append(v + dv)
+        if not keys:
+            continue
+        order = rng.permutation(sum(len(k) for k in keys))
+        key, u, v = (np.concatenate(x)[order] for x in (keys, us, vs))
+        sort = np.argsort(key, kind="stable")
+        loops = ngons_mod._traced_loops(key[sort], u[sort], v[sort])
+        assert sorted(loops.bad.tolist()) == sorted(k for k, r in want.items() if r is None)
+        start = np.r_[0, np.cumsum(loops.sizes)]
+        got = {}
+        for i, k in enumerate(loops.key.tolist()):
+            got.setdefault(k, []).append(np.stack([loops.u, loops.v], 1)[start[i]:start[i + 1]])
+        assert sorted(got) == sorted(k for k, r in want.items() if r is not None)
+        for k, rings in got.items():
+            assert len(rings) == len(want[k]) and all(np.array_equal(a, b) for a, b in zip(rings, want[k]))
