@@ -8,6 +8,8 @@ Rooms lit only by the sky, each with its exact openings to the world, for the li
 - :func:`apse_room` - a room ending in a polygonal apse of four facets, a window in each.
 - :func:`pitched_room` - a room under a roof pitched ``pitch`` degrees about a horizontal
   axis, with a roof window in it and a window in the south wall.
+- :func:`storeys_room` - rooms stacked in ``storeys`` storeys, joined by a stairwell through
+  each floor, the bay of :func:`bay_room` on every storey, windows on each storey.
 
 Every scene is built of closed convex prisms (they may overlap, as a mullion's two bars do).
 Its ``openings`` are the exact rectangles on the inner face of their walls: (centre, unit
@@ -262,3 +264,37 @@ def pitched_room(pitch=30.0, *, length=4.0, depth=4.0, eaves=2.4, wall=0.2, roof
                 "south": (np.array([(x0 + x1) / 2, 0.0, (z0 + z1) / 2]), np.array([0.0, 1, 0]),
                           np.array([(x1 - x0) / 2, 0, 0]), np.array([0, 0, (z1 - z0) / 2]))}
     return Interior(f"pitched_{pitch:g}", parts, openings)
+
+
+def storeys_room(storeys=2, angle=20.0, *, room=(4.4, 4.0, 2.6, 0.2), bay=2.0, window=1.0,
+                 stair=(0.4, 1.4, 2.4, 3.6)) -> Interior:
+    """``storeys`` rooms stacked, each ``room[2]`` high with floors ``room[3]`` thick between them,
+    joined by a stairwell (x0, x1, y0, y1) through each floor: an opening inside the house, not
+    to the sky. Plan and bay as in :func:`bay_room`. Windows ``window`` metres square: one in
+    the south wall on each storey, each further east than the one below (two holes never share
+    a stretch of wall), one in the bay wall on the top storey and one in the
+    north wall on the ground storey."""
+    length, depth, height, wall = room
+    a = math.radians(angle)
+    corners = [(0, 0), (length, 0), (length + bay * math.sin(a), bay * math.cos(a)),
+               (length + bay * math.sin(a), depth), (0, depth)]
+    top = storeys * height + (storeys - 1) * wall
+    windows = {0: [], 1: [], 3: []}
+    step = (length - 0.8 - window) / max(1, storeys - 1)
+    if storeys > 1 and step < window + 0.1:
+        raise ValueError(f"{storeys} storeys' south windows do not fit side by side in {length} m")
+    for k in range(storeys):
+        z, s = k * (height + wall) + 1.0, 0.4 + k * step
+        windows[0].append(_Window(f"south_{k}", s, s + window, z, z + window))
+    b0, z = (bay - window) / 2, (storeys - 1) * (height + wall) + 1.0
+    windows[1].append(_Window(f"bay_{storeys - 1}", b0, b0 + window, z, z + window))
+    windows[3].append(_Window("north_0", 1.2, 1.2 + window, 1.0, 1.0 + window))
+    parts, openings = {"walls": [], "mullions": [], "glass": []}, {}
+    outer, _, _ = _offset(corners, wall)
+    parts["walls"].append(prism(outer, -wall, 0.0))
+    _walls(corners, wall, top, windows, parts, openings)
+    for k in range(1, storeys):
+        z = k * (height + wall) - wall
+        parts["walls"] += _slab_with_hole(outer, z, z + wall, stair)
+    parts["walls"] += _slab_with_hole(outer, top, top + wall, None)
+    return Interior(f"storeys_{storeys}", {k: v for k, v in parts.items() if v}, openings)

@@ -2,7 +2,8 @@
 
 A generated family of interiors: one wall turned 0-60 degrees about z (a bay), a polygonal apse,
 a roof pitched 30 degrees with a roof window, mullions and a glass pane in a turned window, a
-skylight at the top of a shaft. At the default resolution every opening to the sky gets exactly
+skylight at the top of a shaft, two and three storeys joined by a stairwell (an opening inside
+the house, which gets no portal). At the default resolution every opening to the sky gets exactly
 one portal in its own plane (centre within 0.1 m, each side within 10 %), facing into the room,
 and there is no other portal.
 """
@@ -18,6 +19,8 @@ SCENES = {f"bay_{a}": (lambda a=a: si.bay_room(float(a))) for a in (0, 10, 20, 4
 SCENES["bay_30_mullions_glass_skylight"] = lambda: si.bay_room(30.0, mullions=True, glass=True, skylight=True)
 SCENES["apse"] = si.apse_room
 SCENES["pitched_30"] = si.pitched_room
+SCENES["storeys_2"] = si.storeys_room
+SCENES["storeys_3_bay_45"] = lambda: si.storeys_room(3, 45.0)
 
 
 def _sides(r, u, v):
