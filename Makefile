@@ -95,12 +95,11 @@ test-versions:
 demo: $(VENV)/.installed
 	$(PY) -m tools.demo --out out/demo
 
-## test: lint, every test on NumPy 1.26 (with bpy 5.0.1), the core's tests again on NumPy 2, then the
-## version matrix (bpy 4.2, 4.5, 5.2; three processes at once). On 2 cores running tests/ and the
-## NumPy 2 run side by side saved nothing (docs/versions.md), so they run one after the other.
+## test: lint, every test on NumPy 1.26 (with bpy 5.0.1) beside the core's tests on NumPy 2 (both
+## mostly on one core: side by side they take the longer one's time, docs/versions.md), then the
+## version matrix (bpy 4.2, 4.5, 5.2; three processes at once)
 test: setup
-	$(MAKE) --no-print-directory test-main
-	$(MAKE) --no-print-directory test-np2
+	$(MAKE) --no-print-directory -j2 --output-sync=target test-main test-np2
 	$(MAKE) --no-print-directory test-versions
 
 ## test-main: ruff, then tests/ (core, add-on on bpy 5.0.1, tools, the Blender 4.3 binary tier)
