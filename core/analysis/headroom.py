@@ -14,6 +14,15 @@ Two cues from the room-segmentation literature, computed from the grid alone (z 
 :func:`headroom_levels` applies both to the steps of a merge tree after it is built (like the
 section ratio, :mod:`core.analysis.constriction`), then keeps every step at or above the steps
 under it, so a cut is still a partition by one threshold.
+
+* *Nooks*: the shallow step (:mod:`core.analysis.hierarchy`, step 3) joins a region with little
+  depth behind its portals to its widest neighbour at level 0, before any cue is judged. The
+  space under a table is such a region, and it is a space of its own (the paper's Fig. 6):
+  :class:`LowNooks` keeps a shallow node out of that step where its median column span is
+  under :data:`NOOK_HEIGHT` of the neighbour's, most of its voxels lie under a ceiling no
+  thicker than the lintel depth with empty space above it (a table top, not the wall over a
+  door or a hatch), and it opens on two sides or more (a window recess or a niche opens on
+  one). It is then judged as a passage, by the cues above.
 """
 
 from __future__ import annotations
@@ -28,6 +37,13 @@ HEADROOM_RATIO = 1.5
 LINTEL_LEVEL = 0.75
 #: The lintel depth in world units, taken as metres (Blender's), as in VoxIR.
 LINTEL_DEPTH = 0.2
+#: A shallow node lower than this share of the node it would join, open on two sides or more,
+#: is a nook (the space under a table) and stays out of the shallow step.
+NOOK_HEIGHT = 0.5
+#: A side (-x, +x, -y, +y) of a node is open where it holds this share of the node's open side faces.
+NOOK_SIDE = 0.1
+#: The thin-ceiling share of a node is counted on about this many of its columns.
+NOOK_COLUMNS = 4096
 
 
 def lintel_voxels(voxel_size: float) -> int:
@@ -75,6 +91,31 @@ def leaf_histograms(labels: np.ndarray, n: int, slab: int = 8):
     return hs.reshape(n + 1, bins).astype(np.int32), hc.reshape(n + 1, bins).astype(np.int32)
 
 
+def thin_ceiling_counts(labels: np.ndarray, n: int, depth: int, slab: int = 8) -> np.ndarray:
+    """(n + 1,) int64: per label 0..n, its voxels whose ceiling (the first non-empty voxel
+    above, z up) is at most ``depth`` voxels thick with empty space above it.
+
+    >>> lab = np.array([[[1, 1, 0, 2, 2, 0, 0, 3]]], np.int32)
+    >>> thin_ceiling_counts(lab, 3, 1).tolist(), thin_ceiling_counts(lab, 2, 2).tolist()
+    ([0, 2, 0, 0], [0, 2, 2])
+    """
+    lab = np.asarray(labels)
+    nz = lab.shape[2]
+    z = np.arange(nz + 1, dtype=np.int32)
+    out = np.zeros(n + 1, np.int64)
+    for x in range(0, lab.shape[0], slab):
+        part = lab[x:x + slab]
+        e = np.concatenate([part > 0, np.zeros(part.shape[:2] + (1,), bool)], axis=2)  # nothing above the grid
+        above = np.minimum.accumulate(np.where(e, np.int32(nz), z)[..., ::-1], axis=2)[..., ::-1]
+        again = np.minimum.accumulate(np.where(e, z, np.int32(nz + 1))[..., ::-1], axis=2)[..., ::-1]
+        again = np.concatenate([again, np.full(part.shape[:2] + (1,), nz + 1, np.int32)], axis=2)
+        top = np.take_along_axis(again, above, axis=2)[..., :nz]  # the first empty voxel over the ceiling
+        ceiling = above[..., :nz]
+        thin = e[..., :nz] & (ceiling < nz) & (top <= nz - 1) & (top - ceiling <= depth)
+        out += np.bincount(part[thin].astype(np.int64), minlength=n + 1)
+    return out
+
+
 def _median(hist_row) -> int:
     c = np.cumsum(hist_row)
     return int(np.searchsorted(c, c[-1] / 2.0)) if c[-1] else 0
@@ -91,7 +132,7 @@ def portal_tops(portals) -> np.ndarray:
     return np.array(out, np.int64)
 
 
-def headroom_levels(left, right, level, voxel_count, labels, portals, lintel=None) -> np.ndarray:
+def headroom_levels(left, right, level, voxel_count, labels, portals, lintel=None, histograms=None) -> np.ndarray:
     """The levels of a merge tree's steps raised by the headroom and lintel cues (module notes).
 
     Parameters
@@ -102,6 +143,7 @@ def headroom_levels(left, right, level, voxel_count, labels, portals, lintel=Non
     portals : the leaves' :class:`core.Portal` tuple.
     lintel : depth in voxels below both ceilings that makes an opening's top a lintel (None:
         no lintel test).
+    histograms : :func:`leaf_histograms` of ``labels``, where the caller has them.
 
     Returns
     -------
@@ -110,7 +152,7 @@ def headroom_levels(left, right, level, voxel_count, labels, portals, lintel=Non
     """
     m = len(level)
     n = len(voxel_count) - 1 - m
-    leaf_s, leaf_c = leaf_histograms(labels, n)
+    leaf_s, leaf_c = leaf_histograms(labels, n) if histograms is None else histograms
     hs, hc = dict(enumerate(leaf_s)), dict(enumerate(leaf_c))  # the live nodes' histograms
     tops = portal_tops(portals)
     incident = incident_portals(portals, n + m + 1)
@@ -134,3 +176,64 @@ def headroom_levels(left, right, level, voxel_count, labels, portals, lintel=Non
             if x > n:
                 out[s] = max(out[s], out[x - n - 1])
     return out
+
+
+class LowNooks:
+    """The nook test of the shallow step (module notes) on a hierarchy being built: ``tree``
+    keeps each live node's column-span histogram in ``tree.hist`` and its steps in ``tree.steps``."""
+
+    def __init__(self, labels, portals, tree, depth: int, boxes):
+        self.labels, self.portals, self.tree, self.depth, self.boxes = labels, portals, tree, depth, boxes
+        self.incident = incident_portals(portals, tree.n + 1)
+        self._sides = {}
+
+    def thin_share(self, leaves) -> float:
+        """The share of the voxels of ``leaves`` under a thin ceiling (:func:`thin_ceiling_counts`),
+        counted in their bounding box and the columns over it, on at most about
+        :data:`NOOK_COLUMNS` evenly spaced columns."""
+        b = self.boxes[sorted(leaves)]
+        (x0, y0, z0), (x1, y1) = b[:, 0].min(0), b[:, 1, :2].max(0)  # a ceiling is above: z from z0 up
+        step = max(1, int(np.sqrt((x1 - x0) * (y1 - y0) / NOOK_COLUMNS)))  # every step-th column
+        part = self.labels[x0:x1:step, y0:y1:step, z0:]
+        counts = thin_ceiling_counts(part, self.tree.n, self.depth)
+        held = np.bincount(part.reshape(-1).astype(np.int64), minlength=self.tree.n + 1)
+        return float(counts[sorted(leaves)].sum()) / max(1, int(held[sorted(leaves)].sum()))
+
+    def leaves(self, node) -> set:
+        n, out, todo = self.tree.n, set(), [node]
+        while todo:
+            x = todo.pop()
+            if x <= n:
+                out.add(x)
+            else:
+                todo += [int(y) for y in self.tree.steps[x - n - 1][:2]]
+        return out
+
+    def _portal_sides(self, k):
+        """Faces of portal k per side (-x, +x, -y, +y) of its first region, and of its second."""
+        if k not in self._sides:
+            p = self.portals[k]
+            f = np.asarray(p.faces)
+            f = f[f[:, 3] < 2]
+            first_low = self.labels[f[:, 0], f[:, 1], f[:, 2]] == p.regions[0]  # the face's -side voxel
+            self._sides[k] = (np.bincount(2 * f[:, 3] + first_low, minlength=4),
+                              np.bincount(2 * f[:, 3] + ~first_low, minlength=4))
+        return self._sides[k]
+
+    def open_sides(self, leaves) -> int:
+        """How many of the sides (-x, +x, -y, +y) the node of ``leaves`` opens on."""
+        count = np.zeros(4, np.int64)
+        for k in set().union(*(self.incident[x] for x in leaves)):
+            a, b = self.portals[k].regions
+            if (a in leaves) != (b in leaves):
+                count += self._portal_sides(k)[0 if a in leaves else 1]
+        return int((count >= max(NOOK_SIDE * count.sum(), 1)).sum())
+
+    def keeps_apart(self, a, b) -> bool:
+        """Is live node ``a`` a nook beside ``b``: lower than NOOK_HEIGHT of it, mostly under a
+        thin ceiling, open on two sides?"""
+        lo, hi = _median(self.tree.hist[a]), _median(self.tree.hist[b])
+        if not 0 < lo < NOOK_HEIGHT * hi:
+            return False
+        leaves = self.leaves(a)
+        return self.open_sides(leaves) >= 2 and self.thin_share(leaves) >= 0.5

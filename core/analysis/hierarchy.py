@@ -26,12 +26,12 @@ The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
    it opens onto most widely (the most shared faces) and, where it opens as widely onto two
    (the gap between two columns, as wide towards the nave as towards the aisle), the larger
    space (the larger root opening): the gap is part of the arcade of the nave, and its voxels
-   on the nave's side stay in the nave. Level 0.
+   on the nave's side stay in the nave. Level 0. With step 6, a low nook under a thin ceiling
+   open on two sides (the space under a table) stays out (:class:`~.headroom.LowNooks`).
 4. Then neighbours A, B merge in order of ``p / max(rA, rB)``, where p is the passage radius
    of the portal between them and rA, rB their root openings (for a merged node: the largest
    root opening and the largest passage radius of its parts). The step's level is
    ``1 - p / max(rA, rB)``: 0 for a cut through the middle of a room, close to 1 for a door.
-
 5. *Section ratio* (:mod:`core.analysis.constriction`): a step of step 4 is raised to
    ``1 - portal faces / min(section A, section B)`` where that is higher, a node's section
    being its volume over its extent along the portal's axis: the open share of the wall
@@ -48,14 +48,12 @@ merge when the biggest ball that passes between them is more than ``1 - t`` time
 the biggest ball that fits in the larger one *and* the opening covers more than ``1 - t`` of
 the smaller one's mean cross-section (at 0.45: 55 % of the wall between them; an arch 2 m
 wide and 2.2 m high between rooms 6 m wide and 3 m high, 24 %, stays a boundary). At the
-default 0.45 (more than 55 %), in rooms
-2.4-2.6 m high (ball radius 1.2-1.3 m): a door 0.9 m wide (radius 0.45 m, 35 %) and an
-archway 1.2 m wide (0.6 m, 46 %) stay boundaries, as does the 0.5 m space under a table
-(0.25 m, 20 %); a hall narrowing from 2.6 m to 1.6 m beside a stair (62 %) and a room cut
-through its middle (about 100 %) merge. A step is never below the steps under it (step 5
+default 0.45 (more than 55 %), in rooms 2.4-2.6 m high (ball radius 1.2-1.3 m): a door 0.9 m
+wide (radius 0.45 m, 35 %) and an archway 1.2 m wide (0.6 m, 46 %) stay boundaries, as does the
+0.5 m space under a table (0.25 m, 20 %); a hall narrowing from 2.6 m to 1.6 m beside a stair
+(62 %) and a room cut through its middle (about 100 %) merge. A step is never below the steps under it (step 5
 raises it to them where needed), so every cut is a partition by one threshold.
 """
-
 from __future__ import annotations
 
 import heapq
@@ -65,7 +63,7 @@ import numpy as np
 
 from ..voxels.grid import face_voxels
 from .constriction import in_level_order, leaf_boxes, section_levels
-from .headroom import headroom_levels
+from .headroom import LowNooks, headroom_levels, leaf_histograms
 
 #: Regions under this share of the empty volume of their 6-connected space are slivers.
 SLIVER_SHARE = 2e-3
@@ -174,6 +172,7 @@ class _Tree:
             self._adj[a][b] = self._adj[b][a] = [rad, int(p.face_count)]
         self.alive = set(range(1, n + 1))
         self.steps = []  # (left, right, level)
+        self.hist = None  # {live node: column-span histogram} for the nook test, if any
 
     def neighbours(self, a) -> dict:
         """``{node: [passage radius, shared faces]}`` of live node ``a``."""
@@ -189,6 +188,8 @@ class _Tree:
         self.steps.append((a, b, level))
         self.r.append(max(self.r[a], self.r[b]))
         self.vol.append(self.vol[a] + self.vol[b])
+        if self.hist is not None:
+            self.hist[c] = self.hist.pop(a) + self.hist.pop(b)
         keep, gone = self._slot[a], self._slot[b]
         if len(self._adj[keep]) < len(self._adj[gone]):
             keep, gone = gone, keep
@@ -248,9 +249,10 @@ def _merge_slivers(tree, limit_of):
         heapq.heappush(heap, (tree.vol[c], c))
 
 
-def _merge_shallow(tree):
+def _merge_shallow(tree, nooks=None):
     """Step 3 of the rule: passages and recesses join the neighbour they open most widely onto
-    (most shared faces), the larger root opening where two tie."""
+    (most shared faces), the larger root opening where two tie; not the low nooks that
+    ``nooks`` (a :class:`core.analysis.headroom.LowNooks`) keeps apart."""
     def depth(a):  # mean depth behind the portals, in units of the node's own largest ball
         return tree.vol[a] / max(tree.faces(a), 1) / max(tree.r[a], 1)
 
@@ -261,7 +263,8 @@ def _merge_shallow(tree):
         if not nbs:
             continue
         b = min(nbs, key=lambda nb: (-nbs[nb][1], -tree.r[nb], nb))
-        tree.join(a, b, 0.0)
+        if nooks is None or not nooks.keeps_apart(a, b):
+            tree.join(a, b, 0.0)
 
 
 def _merge_by_passage(tree):
@@ -293,8 +296,7 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     ----------
     labels : (nx, ny, nz) int32, the regions (Definition 9), 0 on S.
     opening : (nx, ny, nz), Ω∞ (Definition 4).
-    region_roots : (nx, ny, nz) int32, region-root labels (Definition 8); kept for callers
-        that label without a forest (the root openings are read from ``regions``).
+    region_roots : (nx, ny, nz) int32, region roots (Definition 8), unused (read from ``regions``).
     portals : tuple of :class:`core.Portal` of ``labels`` (``core.extract_portals``).
     regions : tuple of :class:`core.Region` of ``labels`` (``core.region_graph``).
     outside : labels of the regions that are the world around the scene (step 0), e.g. those
@@ -329,20 +331,23 @@ def region_hierarchy(labels: np.ndarray, opening: np.ndarray, region_roots: np.n
     comp = region_components(n, portals)
     space = np.bincount(comp, weights=[0] + [g.voxel_count for g in regions], minlength=n + 1)
     limit_of = {i: SLIVER_SHARE * space[comp[i]] for i in range(1, n + 1)}
+    histograms = leaf_histograms(labels, n) if lintel is not None else None  # step 6's, and step 3's nooks
+    tree.hist = None if histograms is None else dict(enumerate(histograms[0]))
     _merge_outside(tree, outside)
     for c, (a, _, _) in enumerate(tree.steps, start=n + 1):  # the outside's nodes: their space's
         limit_of[c] = limit_of[int(a)]
     _merge_slivers(tree, limit_of)
-    _merge_shallow(tree)
+    boxes = leaf_boxes(labels, n) if section or lintel is not None else None
+    _merge_shallow(tree, LowNooks(labels, portals, tree, lintel, boxes) if histograms is not None else None)
     _merge_by_passage(tree)
     steps = np.array(tree.steps, dtype=float).reshape(-1, 3)
     left, right = steps[:, 0].astype(np.int64), steps[:, 1].astype(np.int64)
     vol = np.array(tree.vol, np.int64)
     level = steps[:, 2]
     if section:  # step 5
-        level = section_levels(left, right, level, vol, leaf_boxes(labels, n), portals)
+        level = section_levels(left, right, level, vol, boxes, portals)
     if lintel is not None:  # step 6
-        level = headroom_levels(left, right, level, vol, labels, portals, lintel)
+        level = headroom_levels(left, right, level, vol, labels, portals, lintel, histograms)
     left, right, level, r, vol = in_level_order(n, left, right, level, np.array(tree.r, np.int64), vol)
     return RegionHierarchy(leaves=n, left=left, right=right, level=level, root_opening=r, voxel_count=vol)
 

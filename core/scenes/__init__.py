@@ -1,6 +1,7 @@
 """Scenes as plain arrays: the product's sample scenes (shipped); synthetic grids, an OBJ
-reader and a family of interiors with openings at any angle for tests and benchmarks
-(:mod:`.synthetic`, :mod:`.obj`, :mod:`.interiors`, left out of the extension).
+reader, a family of interiors with openings at any angle and one of rooms with a table, for
+tests and benchmarks (:mod:`.synthetic`, :mod:`.obj`, :mod:`.interiors`, :mod:`.nooks`, left
+out of the extension).
 
 Lamp-lit samples (:mod:`.samples`: the ajar door, the corridor, the church; :mod:`.house`, a
 two-storey house of six rooms) and samples lit only by the sky through their openings
