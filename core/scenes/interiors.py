@@ -10,6 +10,8 @@ Rooms lit only by the sky, each with its exact openings to the world, for the li
   axis, with a roof window in it and a window in the south wall.
 - :func:`storeys_room` - rooms stacked in ``storeys`` storeys, joined by a stairwell through
   each floor, the bay of :func:`bay_room` on every storey, windows on each storey.
+- :func:`row_room` - a long room square to the axes with a row of small windows in one wall
+  and, if asked, one large window in the opposite wall.
 
 Every scene is built of closed convex prisms (they may overlap, as a mullion's two bars do).
 Its ``openings`` are the exact rectangles on the inner face of their walls: (centre, unit
@@ -298,3 +300,21 @@ def storeys_room(storeys=2, angle=20.0, *, room=(4.4, 4.0, 2.6, 0.2), bay=2.0, w
         parts["walls"] += _slab_with_hole(outer, z, z + wall, stair)
     parts["walls"] += _slab_with_hole(outer, top, top + wall, None)
     return Interior(f"storeys_{storeys}", {k: v for k, v in parts.items() if v}, openings)
+
+
+def row_room(count=6, *, room=(8.0, 4.0, 2.8, 0.2), window=(0.6, 0.9), sill=1.0, large=None) -> Interior:
+    """A ``room`` (length, depth, height, wall) with ``count`` windows of ``window`` (width, height)
+    metres spaced evenly along its south wall, all at ``sill``; with ``large`` (width, height) one
+    more window centred in the north wall at the same sill."""
+    length, depth, height, wall = room
+    w, h = window
+    gap = (length - count * w) / (count + 1)
+    if gap < 0.1:
+        raise ValueError(f"{count} windows {w} m wide do not fit side by side in {length} m")
+    windows = {0: [_Window(f"row_{k}", gap + k * (w + gap), gap + k * (w + gap) + w, sill, sill + h)
+                   for k in range(count)]}
+    if large is not None:
+        lw, lh = large
+        windows[2] = [_Window("large", (length - lw) / 2, (length + lw) / 2, sill, sill + lh)]
+    corners = [(0, 0), (length, 0), (length, depth), (0, depth)]
+    return _room(f"row_{count}", corners, windows, height=height, wall=wall)

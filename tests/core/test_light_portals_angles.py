@@ -3,7 +3,7 @@
 A generated family of interiors: one wall turned 0-60 degrees about z (a bay), a polygonal apse,
 a roof pitched 30 degrees with a roof window, mullions and a glass pane in a turned window, a
 skylight at the top of a shaft, two and three storeys joined by a stairwell (an opening inside
-the house, which gets no portal). At the default resolution every opening to the sky gets exactly
+the house, which gets no portal), a row of six small windows facing a large one. At the default resolution every opening to the sky gets exactly
 one portal in its own plane (centre within 0.1 m, each side within 10 %), facing into the room,
 and there is no other portal.
 """
@@ -21,6 +21,7 @@ SCENES["apse"] = si.apse_room
 SCENES["pitched_30"] = si.pitched_room
 SCENES["storeys_2"] = si.storeys_room
 SCENES["storeys_3_bay_45"] = lambda: si.storeys_room(3, 45.0)
+SCENES["row_6_large"] = lambda: si.row_room(6, large=(2.4, 1.6))
 
 
 def _sides(r, u, v):
