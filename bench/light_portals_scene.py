@@ -10,6 +10,7 @@ import contextlib
 import os
 import tempfile
 import time
+from types import SimpleNamespace
 
 import bpy
 import numpy as np
@@ -56,6 +57,15 @@ def set_hdri_world(scene):
     env.image = image
     nt.links.new(env.outputs["Color"], bg.inputs["Color"])
     return world
+
+
+def interior_sample(interior, camera, target):
+    """A generated interior (``core.scenes.interiors``) as :func:`build` takes a sample: its parts
+    but the glass, and a camera at ``camera`` looking at ``target``."""
+    from core.scenes.parts import Part
+    parts = tuple(Part(n, *interior.mesh([n])) for n in interior.parts if n != "glass")
+    return SimpleNamespace(name=interior.name, parts=parts, camera=camera, camera_target=target, light=camera,
+                           world="sky", params={}, narrowest_passage=0.0)
 
 
 def build(sample, *, world="uniform", lamp=False):

@@ -316,7 +316,7 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
         description="Set the world sampling measured best with portals: a plain-colour world's Sampling None "
                     "(1.45x at equal time, against 0.99 on Automatic), a Sky Texture's Manual 256 map (1.54x, "
                     "against 1.44) and no sun-disc flag where no disc is drawn (15-20 % less noise); path guiding off "
-                    "(on top of portals 0.67-0.79x); an image's world left as it is. The world is shared by the "
+                    "(on top of portals 0.77-0.89x); an image's world left as it is. The world is shared by the "
                     "scenes using it; reported, and Undo restores it")
 
     @classmethod

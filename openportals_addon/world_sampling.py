@@ -11,7 +11,7 @@ change (``docs/light_portals.md``, "Where the cost goes, and what lowers it", ha
 - an image (an HDRI): nothing; no world setting measured made the portals help there.
 
 Path guiding is turned off where it is on: on top of portals it made the renders worse
-(0.67-0.79x at equal time). The world is the user's data, shared by every scene that uses it,
+(0.77-0.89x at equal time). The world is the user's data, shared by every scene that uses it,
 so nothing here runs unless asked.
 """
 
