@@ -62,6 +62,24 @@ VERSIONS_TESTS := tests/addon/test_versions.py tests/addon/test_exit_codes.py
 	$(PY2) tools/build_extension.py --out .cache/dist-versions
 	touch $@
 
+# More real architecture for the named-space tests and benchmarks (tools/fetch_scenes.py): four
+# OpenArena maps as OBJ in .cache/scenes, from Debian's openarena-088-data (pinned; 72 MB, downloaded
+# and unpacked here, not installed). Without apt-get or the package the tests on them skip.
+OA_VERSION = 0.8.8-12
+OA_PK3     = .cache/debs/usr/share/games/openarena/baseoa/pak6-patch088.pk3
+.cache/scenes/.fetched: tools/fetch_scenes.py $(VENV)/.installed
+	@mkdir -p .cache/debs
+	@if [ ! -f $(OA_PK3) ]; then \
+	  if command -v apt-get >/dev/null && command -v dpkg-deb >/dev/null; then \
+	    cd .cache/debs && { apt-get -o APT::Sandbox::User=root download openarena-088-data=$(OA_VERSION) || \
+	      { [ "$$(id -u)" = 0 ] && apt-get update -qq && \
+	        apt-get -o APT::Sandbox::User=root download openarena-088-data=$(OA_VERSION); }; } && \
+	    dpkg-deb -x openarena-088-data_$(OA_VERSION)_all.deb . && rm -f openarena-088-data_*.deb; \
+	  fi; fi
+	@if [ -f $(OA_PK3) ]; then $(PY) tools/fetch_scenes.py --pk3 $(OA_PK3) --out .cache/scenes; \
+	else echo "scenes: openarena-088-data $(OA_VERSION) not downloaded: the tests on its maps will skip"; fi
+	@touch $@
+
 # The binary tier's Debian trixie root (Blender 4.3, Python 3.13), built once per machine; needs
 # root: skipped outside CI when not root or OPENPORTALS_SKIP_BINARY=1, as the tier is.
 SKIP_ROOT = [ -z "$$CI" ] && { [ "$$(id -u)" != 0 ] || [ "$$OPENPORTALS_SKIP_BINARY" = 1 ]; }
@@ -73,7 +91,7 @@ root:
 setup:
 	$(MAKE) --no-print-directory -j6 --output-sync=target $(VENV)/.installed $(VENV2)/.installed \
 	  .venv-bpy42/.installed .venv-bpy45/.installed root .venv-bpy52/.installed .cache/wheels/.fetched \
-	  $(VENV)/.render-installed
+	  $(VENV)/.render-installed .cache/scenes/.fetched
 
 test-bpy42 test-bpy45: test-bpy%: .venv-bpy%/.installed .cache/wheels/.fetched
 	OPENPORTALS_EXPECT_BPY=$(shell echo $* | sed 's/./&./') .venv-bpy$*/bin/python tools/run_versions.py -q \

@@ -1,7 +1,8 @@
-"""The shared third-party scenes: ../shared/scenes beside the checkout, found relative to it only.
+"""The real third-party scenes, found relative to the checkout only: ../shared/scenes beside it,
+and the OpenArena maps that ``make setup`` fetches into .cache/scenes (tools/fetch_scenes.py).
 
-Where they are absent (a clone on its own), the tests that need them skip with
-:func:`skip_reason`, and the others run.
+Where they are absent (a clone on its own, a machine without apt-get), the tests that need
+them skip with :func:`skip_reason`, and the others run.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from core.scenes.obj import read_obj  # noqa: F401  (the tests' and benchmarks' 
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ROOT.parent / "shared" / "scenes"
+FETCHED = ROOT / ".cache" / "scenes"
 
 
 def scenes_dir() -> Path | None:
@@ -20,10 +22,15 @@ def scenes_dir() -> Path | None:
 
 
 def scene_path(name: str) -> Path | None:
-    path = SCENES / name / f"{name}.obj"
-    return path if path.is_file() else None
+    """The OBJ of a shared or fetched scene, or None."""
+    for folder in (SCENES, FETCHED):
+        path = folder / name / f"{name}.obj"
+        if path.is_file():
+            return path
+    return None
 
 
 def skip_reason(name: str) -> str:
-    return (f"shared scene {name!r} not found: looked for {SCENES / name / (name + '.obj')} "
-            "(../shared/scenes beside the checkout; the third-party scenes are not part of the repository)")
+    return (f"real scene {name!r} not found: looked for {name}/{name}.obj in {SCENES} (../shared/scenes "
+            f"beside the checkout) and {FETCHED} (fetched by `make setup`); the third-party scenes are "
+            "not part of the repository")
