@@ -83,13 +83,16 @@ def prepare(scene, n, shift=(0, 0, 0), angle=0.0):
 
 
 def space_of(scene, grid, back) -> np.ndarray:
-    """int8 array: index+1 of the named space (smallest box first) of each voxel centre, 0 if none."""
-    names = sorted(scene.areas, key=lambda k: np.prod(scene.areas[k][1] - scene.areas[k][0]))
+    """int8 array: index+1 of the named space of each voxel centre (a voxel in two boxes goes to
+    the smaller box), 0 if none; and the spaces' names. A space is one box (``scene.areas``) or,
+    where the scene has ``boxes``, several."""
+    boxes = getattr(scene, "boxes", None) or {k: [b] for k, b in scene.areas.items()}
+    names = sorted(boxes, key=lambda k: min(np.prod(hi - lo) for lo, hi in boxes[k]))
     idx = np.indices(grid.shape).reshape(3, -1).T
     pts = back(grid.to_world(idx))
     out = np.zeros(len(pts), np.int8)
-    for i, k in reversed(list(enumerate(names))):  # smallest last: it wins
-        lo, hi = scene.areas[k]
+    every = [(np.prod(hi - lo), i, lo, hi) for i, k in enumerate(names) for lo, hi in boxes[k]]
+    for _, i, lo, hi in sorted(every, key=lambda e: -e[0]):  # smallest last: it wins
         out[np.all((pts > lo) & (pts < hi), axis=1)] = i + 1
     return out.reshape(grid.shape), names
 

@@ -29,11 +29,21 @@ def annotated_scenes() -> list:
     return sorted(p.stem for p in DATA.glob("*.json"))
 
 
-def load_spaces(name: str) -> dict:
-    """``{space name: (lo, hi)}`` world boxes of a scene's named spaces."""
+def load_boxes(name: str) -> dict:
+    """``{space name: [(lo, hi), ...]}``: the world boxes of each named space of a scene (a space
+    is one box ``[lo, hi]`` in the file, or a list of them)."""
     with open(DATA / f"{name}.json") as fh:
         spaces = json.load(fh)["spaces"]
-    return {k: (np.asarray(lo, float), np.asarray(hi, float)) for k, (lo, hi) in spaces.items()}
+    out = {}
+    for k, value in spaces.items():
+        a = np.asarray(value, float)
+        out[k] = [(b[0], b[1]) for b in (a[None] if a.ndim == 2 else a)]
+    return out
+
+
+def load_spaces(name: str) -> dict:
+    """``{space name: (lo, hi)}``: the box around each named space's boxes."""
+    return {k: (np.min([lo for lo, _ in b], 0), np.max([hi for _, hi in b], 0)) for k, b in load_boxes(name).items()}
 
 
 def metres_per_unit(name: str) -> float:
@@ -44,14 +54,17 @@ def metres_per_unit(name: str) -> float:
 
 def real_scene(name: str, vertices, triangles) -> SimpleNamespace:
     """A shared scene shaped like a sample scene (``vertices``, ``triangles``, ``bounds``,
-    ``areas``, ``points``: the boxes' centres), for ``bench/regions.py``'s grid and space maps;
-    scaled to metres (:func:`metres_per_unit`), boxes and all."""
+    ``areas``: the box around each space, ``boxes``: each space's boxes, ``points``: the centre
+    of each space's largest box), for ``bench/regions.py``'s grid and space maps; scaled to
+    metres (:func:`metres_per_unit`), boxes and all."""
     m = metres_per_unit(name)
     v = np.asarray(vertices, float) * m
-    areas = {k: (lo * m, hi * m) for k, (lo, hi) in load_spaces(name).items()}
-    return SimpleNamespace(name=name, vertices=v, triangles=np.asarray(triangles), areas=areas,
+    boxes = {k: [(lo * m, hi * m) for lo, hi in b] for k, b in load_boxes(name).items()}
+    areas = {k: (np.min([lo for lo, _ in b], 0), np.max([hi for _, hi in b], 0)) for k, b in boxes.items()}
+    largest = {k: max(b, key=lambda box: np.prod(box[1] - box[0])) for k, b in boxes.items()}
+    return SimpleNamespace(name=name, vertices=v, triangles=np.asarray(triangles), areas=areas, boxes=boxes,
                            bounds=(v.min(axis=0), v.max(axis=0)),
-                           points={k: (lo + hi) / 2 for k, (lo, hi) in areas.items()})
+                           points={k: (lo + hi) / 2 for k, (lo, hi) in largest.items()})
 
 
 def paired_iou(labels: np.ndarray, space: np.ndarray, nspaces: int) -> float:

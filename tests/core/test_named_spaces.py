@@ -43,8 +43,50 @@ def test_every_annotation_is_a_list_of_boxes():
             assert lo.shape == hi.shape == (3,) and (hi > lo).all(), (name, k)
 
 
-@pytest.mark.parametrize("name", ["oa_rpg3dm2", "sponza_crytek_lowpoly"])
-def test_the_named_spaces_lie_in_the_scenes_empty_space(name):
+#: The fetched OpenArena maps (make setup, tools/fetch_scenes.py), annotated from their authors' names.
+FETCHED = ["czest1dm", "mlca1", "oasago1", "am_underworks2"]
+
+
+def test_a_space_of_several_boxes_is_painted_in_each_and_the_smaller_box_wins():
+    from types import SimpleNamespace
+
+    import core
+    grid = core.voxelize(*_cube(), resolution=20)
+    box = lambda lo, hi: (np.array(lo, float), np.array(hi, float))  # noqa: E731
+    scene = SimpleNamespace(areas={}, boxes={"hall": [box((0, 0, 0), (0.3, 1, 1)), box((0.7, 0, 0), (1, 1, 1))],
+                                             "nook": [box((0.2, 0.2, 0.2), (0.4, 0.4, 0.4))]})
+    space, names = regions.space_of(scene, grid, lambda p: p)
+    assert names == ["nook", "hall"]
+    pts = grid.to_world(np.indices(grid.shape).reshape(3, -1).T).reshape(grid.shape + (3,))
+    x = pts[..., 0]
+    inside = np.all((pts > 0) & (pts < 1), -1)
+    nook = np.all((pts > 0.2) & (pts < 0.4), -1)
+    assert np.all(space[nook] == 1)  # in both the nook's box and the hall's: the smaller wins
+    assert np.all(space[inside & ~nook & ((x < 0.3) | (x > 0.7))] == 2)  # both of the hall's boxes
+    assert np.all(space[inside & (x > 0.3) & (x < 0.7) & ~nook] == 0)
+
+
+def _cube():
+    import trimesh
+    m = trimesh.creation.box(extents=(1.2, 1.2, 1.2))
+    m.apply_translation((0.5, 0.5, 0.5))
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def test_the_fetched_maps_spaces_come_from_their_authors_names():
+    from bench import locations
+    assert set(FETCHED) <= set(spaces.annotated_scenes())
+    assert locations.space_name("czest1dm", "Bridges (Upper)") == locations.space_name("czest1dm", "Bridges (Low)")
+    assert locations.space_name("czest1dm", "Courtyard (Upper Balcony)") != "Courtyard"  # a floor divides them
+    assert locations.space_name("mlca1", "Central (N Upper)") == "Central"
+    assert locations.space_name("am_underworks2", "Outdoors <=> Sewer") == "Outdoors <=> Sewer"  # a passage
+    for name in FETCHED:
+        assert len(spaces.load_boxes(name)) >= 7, name
+
+
+@pytest.mark.parametrize("name,resolution", [("oa_rpg3dm2", 96), ("sponza_crytek_lowpoly", 96)]
+                         + [(n, 192) for n in FETCHED])
+def test_the_named_spaces_lie_in_the_scenes_empty_space(name, resolution):
     """Each box is inside the scene's bounds, its centre in empty space, and all the boxes in
     one connected empty space (the building a person walks through)."""
     if scene_path(name) is None:
@@ -57,7 +99,7 @@ def test_the_named_spaces_lie_in_the_scenes_empty_space(name):
     import cc3d
 
     from bench.named_spaces import prepare
-    grid, solid, space, names = prepare(scene, 96, (0, 0, 0))
+    grid, solid, space, names = prepare(scene, resolution, (0, 0, 0))
     comp = cc3d.connected_components(~solid, connectivity=6)
     held = {int(np.bincount(comp[(space == i + 1) & ~solid]).argmax()) for i in range(len(names))}
     assert len(held) == 1 and 0 not in held
