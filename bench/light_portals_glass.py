@@ -1,9 +1,9 @@
 """Light portals behind glass: the benchmark's room with a Glass pane in its window, uniform sky.
 
-    .venv/bin/python bench/light_portals_glass.py [--samples 32] [--reference 256] [--seeds 2]
+    .venv/bin/python bench/light_portals_glass.py [--samples 32] [--reference 256] [--seeds 2] [--size 48 36]
 
 Cycles' shadow rays stop at the pane, so a portal over the window guides no light through it.
-Variants, one render thread, 48 x 36 pixels: no portals; the product's portal; the portal with
+Variants, one render thread, 48 x 36 pixels (``--size``): no portals; the product's portal; the portal with
 Let Light Portals Through Glass (the pane's Shadow ray visibility off). Each is scored against a
 long reference of the same scene: the option changes the converged image (with the pane in the
 shadow rays' way the room gets about half the light), so the error is also given relative to the
@@ -59,13 +59,15 @@ def main(argv=None):
     ap.add_argument("--samples", type=int, default=32)
     ap.add_argument("--reference", type=int, default=256)
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--size", type=int, nargs=2, default=SIZE, help="pixels (default %(default)s)")
     a = ap.parse_args(argv)
+    size = tuple(a.size)
     scene, pane = glazed_room()
     LP.make_light_portals(bpy.context, scene)
     refs = {}
     for through in (False, True):
         pane.visible_shadow = not through
-        refs[through], *_ = S.render(scene, a.reference, seed=99, size=SIZE)
+        refs[through], *_ = S.render(scene, a.reference, seed=99, size=size)
     rows = {}
     variants = (("none", False, False), ("portal", True, False), ("none + through glass", False, True),
                 ("portal + through glass", True, True))
@@ -73,7 +75,7 @@ def main(argv=None):
         pane.visible_shadow = not through
         coll = bpy.data.collections.get(LP.COLLECTION)
         coll.hide_render = not portals
-        rows[name] = (*S.scored(scene, a.samples, a.seeds, refs[through], SIZE), float(refs[through].mean()))
+        rows[name] = (*S.scored(scene, a.samples, a.seeds, refs[through], size), float(refs[through].mean()))
     S.print_relative(a.samples, a.seeds, rows)
 
 

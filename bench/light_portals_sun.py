@@ -1,9 +1,9 @@
 """Light portals under an HDRI with a sun: none, the product's portals, and the portals with Sun as a Lamp.
 
-    .venv/bin/python bench/light_portals_sun.py [--samples 32] [--reference 256] [--seeds 2]
+    .venv/bin/python bench/light_portals_sun.py [--samples 32] [--reference 256] [--seeds 2] [--size 48 36]
 
 The daylit room under the benchmark's HDRI (a 2-degree sun of irradiance 10 over a sky of 2.5), one
-render thread, 48 x 36 pixels. Sun as a Lamp replaces the image's sun by a Sun lamp of the same
+render thread, 48 x 36 pixels (``--size``). Sun as a Lamp replaces the image's sun by a Sun lamp of the same
 irradiance and width, so its converged image is not quite the HDRI's (a lamp and a disc of pixels
 differ a little): each variant is scored against a long reference of its own scene (no portals),
 and the error also relative to that reference's mean. Prints the RMSE, the CPU seconds and the
@@ -30,15 +30,15 @@ SUN = importlib.import_module("openportals.openportals_addon.sun")
 SIZE = (48, 36)
 
 
-def score(scene, a, variants):
+def score(scene, a, variants, size=SIZE):
     """{name: (RMSE, spread, CPU s, reference mean)} of ``variants`` (name, portals on) against one reference."""
     coll = bpy.data.collections.get(LP.COLLECTION)
     coll.hide_render = True
-    ref, *_ = S.render(scene, a.reference, seed=99, size=SIZE)
+    ref, *_ = S.render(scene, a.reference, seed=99, size=size)
     rows = {}
     for name, portals in variants:
         coll.hide_render = not portals
-        rows[name] = (*S.scored(scene, a.samples, a.seeds, ref, SIZE), float(ref.mean()))
+        rows[name] = (*S.scored(scene, a.samples, a.seeds, ref, size), float(ref.mean()))
     return rows
 
 
@@ -47,12 +47,14 @@ def main(argv=None):
     ap.add_argument("--samples", type=int, default=32)
     ap.add_argument("--reference", type=int, default=256)
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--size", type=int, nargs=2, default=SIZE, help="pixels (default %(default)s)")
     a = ap.parse_args(argv)
+    size = tuple(a.size)
     scene = S.build(sd.daylit(), world="hdri")
     LP.make_light_portals(bpy.context, scene)
-    rows = score(scene, a, (("none", False), ("portals", True)))
+    rows = score(scene, a, (("none", False), ("portals", True)), size)
     SUN.sun_as_lamp(scene, SUN.world_sun(scene))
-    rows.update(score(scene, a, (("none, Sun as a Lamp", False), ("portals, Sun as a Lamp", True))))
+    rows.update(score(scene, a, (("none, Sun as a Lamp", False), ("portals, Sun as a Lamp", True)), size))
     S.print_relative(a.samples, a.seeds, rows)
 
 
