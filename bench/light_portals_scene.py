@@ -39,14 +39,28 @@ def hdri_pixels(width=1024, height=512, sun=SUN, sun_radius_deg=2.0):
     return np.concatenate([img, np.ones(img.shape[:2] + (1,))], -1).astype(np.float32)
 
 
-def set_hdri_world(scene):
-    """Give ``scene`` a world lit by :func:`hdri_pixels` through an Environment Texture (a float image
-    made in memory, as an artist's .hdr file would be loaded)."""
-    pixels = hdri_pixels()
-    h, w = pixels.shape[:2]
-    image = bpy.data.images.new("OpenPortals daylight HDRI", w, h, float_buffer=True)
-    image.pixels.foreach_set(pixels.ravel())
-    image.pack()
+def studio_light(name: str) -> str:
+    """The path of one of the photographed HDRIs Blender ships as world studio lights (1K, CC0,
+    Poly Haven): ``city``, ``courtyard``, ``forest``, ``interior``, ``night``, ``studio``,
+    ``sunrise``, ``sunset``."""
+    path = os.path.join(bpy.utils.system_resource("DATAFILES", path="studiolights/world"), f"{name}.exr")
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"no studio light {name!r} in this Blender: looked for {path}")
+    return path
+
+
+def set_hdri_world(scene, path=None):
+    """Give ``scene`` a world lit through an Environment Texture by the image file ``path`` (a
+    photographed HDRI, as an artist loads one) or, without one, by :func:`hdri_pixels` (a float
+    image made in memory)."""
+    if path is not None:
+        image = bpy.data.images.load(path)
+    else:
+        pixels = hdri_pixels()
+        h, w = pixels.shape[:2]
+        image = bpy.data.images.new("OpenPortals daylight HDRI", w, h, float_buffer=True)
+        image.pixels.foreach_set(pixels.ravel())
+        image.pack()
     world = bpy.data.worlds.new("World hdri")
     scene.world = world
     if world.node_tree is None:  # Blender < 5 makes worlds without nodes
@@ -68,15 +82,16 @@ def interior_sample(interior, camera, target):
                            world="sky", params={}, narrowest_passage=0.0)
 
 
-def build(sample, *, world="uniform", lamp=False):
+def build(sample, *, world="uniform", lamp=False, hdri=None):
     """An empty file holding ``sample``'s parts (a core SampleScene), its camera and a world
     (``"uniform"``, ``"sky"``, ``"black"`` as the add-on's sample builder makes them, or ``"hdri"``,
-    :func:`set_hdri_world`): the add-on's sample builder, with the benchmark's wide lens and a 300 W lamp."""
+    :func:`set_hdri_world`, from the image file ``hdri`` if given): the add-on's sample builder,
+    with the benchmark's wide lens and a 300 W lamp."""
     bpy.ops.wm.read_homefile(use_empty=True)  # keeps the add-on enabled (factory settings would not)
     scene = bpy.context.scene
     sample_scene.build(scene, sample, lamp=lamp, world="uniform" if world == "hdri" else world)
     if world == "hdri":
-        set_hdri_world(scene)
+        set_hdri_world(scene, hdri)
     scene.camera.data.lens = 18
     for light in bpy.data.lights:
         light.energy = 300.0

@@ -1,9 +1,12 @@
 """Light portals under an HDRI with a sun: none, the product's portals, and the portals with Sun as a Lamp.
 
     .venv/bin/python bench/light_portals_sun.py [--samples 32] [--reference 256] [--seeds 2] [--size 48 36]
+                                                [--hdri sunrise | FILE]
 
-The daylit room under the benchmark's HDRI (a 2-degree sun of irradiance 10 over a sky of 2.5), one
-render thread, 48 x 36 pixels (``--size``). Sun as a Lamp replaces the image's sun by a Sun lamp of the same
+The daylit room under the benchmark's HDRI (a 2-degree sun of irradiance 10 over a sky of 2.5), or
+under a photographed one (``--hdri``: an image file, or one of the CC0 maps Blender ships as world
+studio lights, by name: ``sunrise`` has a sun the product finds), one render thread, 48 x 36
+pixels (``--size``). Sun as a Lamp replaces the image's sun by a Sun lamp of the same
 irradiance and width, so its converged image is not quite the HDRI's (a lamp and a disc of pixels
 differ a little): each variant is scored against a long reference of its own scene (no portals),
 and the error also relative to that reference's mean. Prints the RMSE, the CPU seconds and the
@@ -48,12 +51,19 @@ def main(argv=None):
     ap.add_argument("--reference", type=int, default=256)
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--size", type=int, nargs=2, default=SIZE, help="pixels (default %(default)s)")
+    ap.add_argument("--hdri", help="an image file, or the name of one of Blender's photographed studio lights "
+                    "(sunrise, sunset, city, ...); default: the generated map")
     a = ap.parse_args(argv)
     size = tuple(a.size)
-    scene = S.build(sd.daylit(), world="hdri")
+    path = a.hdri if a.hdri is None or os.path.isfile(a.hdri) else S.studio_light(a.hdri)
+    scene = S.build(sd.daylit(), world="hdri", hdri=path)
+    found = SUN.world_sun(scene)
+    print(f"world: {path or 'generated map'}; its sun: {SUN.describe(found) if found else 'none found'}", flush=True)
+    if found is None:
+        raise SystemExit("no sun found in this world: the benchmark compares portals with and without Sun as a Lamp")
     LP.make_light_portals(bpy.context, scene)
     rows = score(scene, a, (("none", False), ("portals", True)), size)
-    SUN.sun_as_lamp(scene, SUN.world_sun(scene))
+    SUN.sun_as_lamp(scene, found)
     rows.update(score(scene, a, (("none, Sun as a Lamp", False), ("portals, Sun as a Lamp", True)), size))
     S.print_relative(a.samples, a.seeds, rows)
 

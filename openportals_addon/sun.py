@@ -1,10 +1,12 @@
 """The world's sun, for Make Light Portals: found, reported, and on request made a Sun lamp.
 
-Light portals make a sunlit interior noisier in Cycles (measured under an HDRI with a sun: 0.64-0.78
-of the no-portal quality at equal time): the world's light samples are split between the portals
-and the importance map that finds the sun. The fix artists use is a Sun lamp aimed at the sun and
-the sun taken out of the world. A sun is a Sky Texture's sun disc (the sky types that draw one) or a
-small, very bright region of an Environment Texture's image (:func:`core.lights.sun.find_sun`).
+Light portals make a sunlit interior noisier in Cycles (measured under a generated and a photographed
+HDRI with a sun: 0.70-0.82 of the no-portal quality at equal time): the world's light samples are
+split between the portals and the importance map that finds the sun. The fix artists use is a Sun
+lamp aimed at the sun and the sun taken out of the world: with portals 1.22-1.45x under the generated
+map, but only 0.83-1.01x under the photographed one (docs/light_portals.md).
+A sun is a Sky Texture's sun disc (the sky types that draw one) or a small, very bright region of
+an Environment Texture's image (:func:`core.lights.sun.find_sun`).
 """
 
 from dataclasses import dataclass
@@ -80,10 +82,11 @@ def sun_note(sun) -> str:
     """'' or the warning of the report: a sun, which portals make noisier, and the fix offered."""
     if sun is None:
         return ""
-    fix = ("redo with Sun as a Lamp (a Sun lamp aimed at it, the sun taken out of the world)" if sun.kind == "image"
+    fix = ("redo with Sun as a Lamp (a Sun lamp aimed at it, the sun taken out of the world; measured 0.83-1.45x "
+           "with portals), or remove the portals" if sun.kind == "image"
            else "a Sun lamp aimed at it with the disc turned off is the usual fix (not made for a Sky Texture)")
-    return (f"; {describe(sun)}: light portals make a sunlit image noisier in Cycles (0.64-0.78 of the quality "
-            f"without them at equal time, measured under an HDRI with a sun); {fix}")
+    return (f"; {describe(sun)}: light portals make a sunlit image noisier in Cycles (0.70-0.82 of the quality "
+            f"without them at equal time, measured under two HDRIs with a sun); {fix}")
 
 
 def sun_as_lamp(scene, sun):

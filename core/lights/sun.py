@@ -2,7 +2,8 @@
 
 Cycles' light portals make a sunlit interior noisier: it splits the world's light samples between
 the portals and the world's importance map, so the sun, which the map finds, gets fewer (measured
-under an HDRI with a sun: 0.64-0.78 of the no-portal quality at equal time). The fix artists use is
+under a generated and a photographed HDRI with a sun: 0.70-0.82 of the no-portal quality at equal
+time). The fix artists use is
 a Sun lamp aimed at the sun and the sun taken out of the world; the portals then guide the sky.
 :func:`find_sun` finds the sun, :func:`without_sun` paints it out.
 

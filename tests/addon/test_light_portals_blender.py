@@ -349,6 +349,22 @@ def test_a_sun_in_the_image_is_reported_and_made_a_lamp_in_one_undo_step(capfd):
     assert (_state(), env.image.name, sorted(i.name for i in bpy.data.images)) == before
 
 
+def test_a_photographed_hdris_sun_is_found_and_an_overcast_one_has_none():
+    """Blender's own CC0 studio lights (Poly Haven, 1K): the low sun of 'sunrise' is found where the
+    map is brightest, bringing most of its light; the overcast 'courtyard' has no sun."""
+    sun_mod = _sun_module()
+    scene = S.build(sd.daylit(), world="hdri", hdri=S.studio_light("sunrise"))
+    found = sun_mod.world_sun(scene)
+    px = sun_mod.image_pixels(found.node.image)
+    y = px[..., :3] @ sun_mod.core_sun.LUMA
+    d, _ = sun_mod.core_sun.directions(*y.shape)
+    brightest = d.reshape(-1, 3)[int(np.argmax(y))]
+    assert found.kind == "image" and np.degrees(np.arccos(min(1.0, found.found.direction @ brightest))) < 1.0
+    assert found.found.share > 0.4 and np.degrees(found.found.radius) < 1.0
+    scene = S.build(sd.daylit(), world="hdri", hdri=S.studio_light("courtyard"))
+    assert sun_mod.world_sun(scene) is None
+
+
 def test_a_sky_textures_sun_disc_is_reported():
     sun_mod = _sun_module()
     scene = S.build(sd.daylit(), world="sky")
