@@ -44,23 +44,22 @@ def castle(widths=(5.0, 6.0, 5.0), depths=(5.0, 4.5), height=2.6, wall=0.4, shar
     boxes = [box((0, 0, 0), (sx, sy, z0)), box((0, 0, z1), (sx, sy, z1 + t))]
     boxes += wall_y(0, t, 0, sy, z0, z1) + wall_y(sx - t, sx, 0, sy, z0, z1)
     boxes += wall_x(0, sx, 0, t, z0, z1) + wall_x(0, sx, sy - t, sy, z0, z1)
-    k, narrowest = 0, np.inf
+    arch = iter(zip(shares, lintels))
+    widest = []
+
+    def holes(starts, lengths):  # an arch centred in each room's stretch of the wall
+        out = []
+        for s0, length in zip(starts, lengths):
+            share_k, lintel_k = next(arch)
+            c, w = s0 + t + length / 2, share_k * length
+            out.append((c - w / 2, c + w / 2, z0, z1 - lintel_k))
+            widest.append(w)
+        return out
     for i in range(1, len(widths)):  # the inner walls across x, an arch into each row's room
-        holes = []
-        for j, d in enumerate(depths):
-            w = shares[k] * d
-            c = ys[j] + t + d / 2
-            holes.append((c - w / 2, c + w / 2, z0, z1 - lintels[k]))
-            narrowest, k = min(narrowest, w), k + 1
-        boxes += wall_y(xs[i], xs[i] + t, t, sy - t, z0, z1, holes)
+        boxes += wall_y(xs[i], xs[i] + t, t, sy - t, z0, z1, holes(ys, depths))
     for j in range(1, len(depths)):  # the inner walls across y
-        holes = []
-        for i, wd in enumerate(widths):
-            w = shares[k] * wd
-            c = xs[i] + t + wd / 2
-            holes.append((c - w / 2, c + w / 2, z0, z1 - lintels[k]))
-            narrowest, k = min(narrowest, w), k + 1
-        boxes += wall_x(t, sx - t, ys[j], ys[j] + t, z0, z1, holes)
+        boxes += wall_x(t, sx - t, ys[j], ys[j] + t, z0, z1, holes(xs, widths))
+    narrowest = min(widest)
     rooms = {f"room_{i}_{j}": np.array([xs[i] + t + wd / 2, ys[j] + t + d / 2, z0 + height / 2])
              for i, wd in enumerate(widths) for j, d in enumerate(depths)}
     v, f = merge_boxes(boxes)
