@@ -1,7 +1,7 @@
 """Light portals under an HDRI with a sun: none, the product's portals, and the portals with Sun as a Lamp.
 
     .venv/bin/python bench/light_portals_sun.py [--samples 32] [--reference 256] [--seeds 2] [--size 48 36]
-                                                [--hdri sunrise | FILE]
+                                                [--hdri sunrise | FILE] [--turn 180]
 
 The daylit room under the benchmark's HDRI (a 2-degree sun of irradiance 10 over a sky of 2.5), or
 under a photographed one (``--hdri``: an image file, or one of the CC0 maps Blender ships as world
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import sys
 
@@ -53,15 +54,26 @@ def main(argv=None):
     ap.add_argument("--size", type=int, nargs=2, default=SIZE, help="pixels (default %(default)s)")
     ap.add_argument("--hdri", help="an image file, or the name of one of Blender's photographed studio lights "
                     "(sunrise, sunset, city, ...); default: the generated map")
+    ap.add_argument("--turn", type=float, default=0.0,
+                    help="turn the house and its camera this many degrees about z (180: its windows face away from "
+                         "the sun of both maps)")
     a = ap.parse_args(argv)
     size = tuple(a.size)
     path = a.hdri if a.hdri is None or os.path.isfile(a.hdri) else S.studio_light(a.hdri)
     scene = S.build(sd.daylit(), world="hdri", hdri=path)
+    if a.turn:
+        from mathutils import Matrix
+        turn = Matrix.Rotation(math.radians(a.turn), 4, "Z")
+        bpy.context.view_layer.update()  # the objects' world matrices as their locations say
+        for ob in scene.objects:
+            if ob.parent is None:
+                ob.matrix_world = turn @ ob.matrix_world
+        bpy.context.view_layer.update()
     found = SUN.world_sun(scene)
     print(f"world: {path or 'generated map'}; its sun: {SUN.describe(found) if found else 'none found'}", flush=True)
     if found is None:
         raise SystemExit("no sun found in this world: the benchmark compares portals with and without Sun as a Lamp")
-    LP.make_light_portals(bpy.context, scene)
+    LP.make_light_portals(bpy.context, scene, allow_sun=True)  # the portals under the sun are measured
     rows = score(scene, a, (("none", False), ("portals", True)), size)
     SUN.sun_as_lamp(scene, found)
     rows.update(score(scene, a, (("none, Sun as a Lamp", False), ("portals, Sun as a Lamp", True)), size))

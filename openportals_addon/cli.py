@@ -18,7 +18,7 @@ import bpy
 
 from .. import core
 from ..core.options import OPTIONS
-from . import export, light_portals, operators, render, sample_scene
+from . import export, light_portals, operators, render, sample_scene, sun
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 
@@ -71,6 +71,9 @@ def _parser():
     sizes(lp)
     lp.add_argument("--min-size", type=float, help="skip openings with a side shorter than this (scene units)")
     lp.add_argument("--out", required=True, metavar="BLEND", help="the .blend to write (a copy, with the portals)")
+    lp.add_argument("--sun-lamp", action="store_true",
+                    help="where the world's image has a sun (without this, no portal is made there: they make a "
+                         "sunlit image noisier), take it into a Sun lamp aimed at it first, as Sun as a Lamp does")
     return p
 
 
@@ -269,10 +272,12 @@ def _light_portals(a, ov) -> dict:
     _open(a)
     scene = _scene(a.scene)
     apply_choices(scene, a.collection, a.bounds, a.glass)
-    objs, found = light_portals.make_light_portals(bpy.context, scene, min_size=a.min_size, **ov)
+    objs, found = light_portals.make_light_portals(bpy.context, scene, min_size=a.min_size, allow_sun=a.sun_lamp, **ov)
+    world_sun = sun.world_sun(scene) if a.sun_lamp else None
+    lamp = sun.sun_as_lamp(scene, world_sun) if world_sun is not None and world_sun.kind == "image" else ""
     bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(a.out), copy=True)
     print(f"OpenPortals: {len(objs)} light portal(s), {len(found.interior)} interior opening(s) not used"
-          f"{light_portals.frame_note(found)}")
+          f"{light_portals.frame_note(found)}{lamp}")
     glass = light_portals.glass_note(scene)
     if glass:
         print(f"OpenPortals: warning{glass[1:]}", file=sys.stderr, flush=True)

@@ -158,19 +158,25 @@ def find_openings(context, scene=None, min_size=None, **overrides):
     return found, found.frame
 
 
-def make_light_portals(context, scene=None, min_size=None, merge_walls=False, keep=None, **overrides):
+def make_light_portals(context, scene=None, min_size=None, merge_walls=False, keep=None, allow_sun=False,
+                       **overrides):
     """Find the openings and make the portal lights; refuses where the world gives no light.
 
     ``keep``: None, or a callable that takes the LightPortals found and returns those to make
     (:func:`rooms_keep`). With ``merge_walls`` the openings of each wall get one portal over them all
     (:func:`core.lights.merge.merged_by_wall`). Returns (objects, LightPortals), kept and merged if asked.
-    Raises ValueError with a message for the info area: no light from the world, or no opening
-    to it. Then nothing is made.
+    Raises ValueError with a message for the info area: no light from the world, no opening to
+    it, or a sun in the world's image (portals make a sunlit image noisier, measured 0.70-0.82x at
+    equal time), unless ``allow_sun`` (the caller takes the sun into a lamp: Sun as a Lamp). Then
+    nothing is made.
     """
     scene = scene or context.scene
     if not world_gives_light(scene):
         raise ValueError(f"The world of scene '{scene.name}' gives no light (no world, or a black or "
                          "zero-strength background): light portals only guide the world's light, none made")
+    found_sun = None if allow_sun else sun_mod.world_sun(scene)
+    if found_sun is not None and found_sun.kind == "image":
+        raise ValueError(sun_mod.sun_refusal(scene, found_sun))
     found, _ = find_openings(context, scene, min_size, **overrides)
     if not found.exterior:
         raise ValueError(f"No opening to the world in scene '{scene.name}' (a closed scene, or "
@@ -299,9 +305,10 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
         description="One portal over all the openings of each wall instead of one per opening")
     sun_lamp: BoolProperty(
         name="Sun as a Lamp", default=False,
-        description="Where the world's image has a sun, which light portals make noisier, take it out of the world "
-                    "(a copy of the image with the sun painted out) into a Sun lamp aimed at it, so the portals "
-                    "guide the sky alone; the user's image stays, and Undo restores it")
+        description="Where the world's image has a sun, which light portals make noisier (0.70-0.82x at equal "
+                    "time; without this option none are made there), take it out of the world (a copy of the "
+                    "image with the sun painted out) into a Sun lamp aimed at it, so the portals guide the sky "
+                    "alone (1.01-1.45x); the user's image stays, and Undo restores it")
     rooms: EnumProperty(
         name="Rooms", items=ROOMS, default="ALL",
         description="Portals over the openings of every room, or only of the camera's room or a collection's rooms "
@@ -331,7 +338,7 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
                 if self.rooms != "ALL":
                     keep, results = rooms_keep(context.scene, self.rooms, self.rooms_collection, self.rooms_reach)
                 objs, found = make_light_portals(context, min_size=self.min_size or None, merge_walls=self.merge_walls,
-                                                 keep=keep)
+                                                 keep=keep, allow_sun=self.sun_lamp)
         except Refused:
             return {"CANCELLED"}
         tuned = ""

@@ -89,6 +89,14 @@ def sun_note(sun) -> str:
             f"without them at equal time, measured under two HDRIs with a sun); {fix}")
 
 
+def sun_refusal(scene, sun) -> str:
+    """Why no light portal is made under a sun in the world's image, and what to do."""
+    return (f"The world of scene '{scene.name}': {describe(sun)}. Light portals make a sunlit image noisier in "
+            "Cycles (0.70-0.82 of the quality without them at equal time, measured under a generated and a "
+            "photographed HDRI): none made. Redo with Sun as a Lamp (on the command line --sun-lamp), which takes "
+            "the sun into a Sun lamp aimed at it first (then 1.01-1.45x with the portals), or leave the portals out")
+
+
 def sun_as_lamp(scene, sun):
     """Take the image's sun out of the world into a Sun lamp aimed at it; returns the report's words.
 

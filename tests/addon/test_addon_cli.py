@@ -126,3 +126,42 @@ def test_glass_flag_of_the_command_line(tmp_path):
     r = _run("tools.openportals", "extract", "--blend", str(glazed), "--out", str(tmp_path / "ex"),
              "--resolution", "64", tmp_path=tmp_path)
     assert r.returncode == 0 and "see-through" in r.stderr and "Pane" in r.stderr, r.stderr[-2000:]
+
+
+SUNLIT = """
+import os, sys
+sys.path.insert(0, sys.argv[1])
+import bpy
+bpy.ops.wm.open_mainfile(filepath=sys.argv[2])
+world = bpy.data.worlds.new("sunrise")
+world.use_nodes = True
+nt = world.node_tree
+env = nt.nodes.new("ShaderNodeTexEnvironment")
+env.image = bpy.data.images.load(os.path.join(bpy.utils.system_resource("DATAFILES", path="studiolights/world"),
+                                              "sunrise.exr"))
+nt.links.new(env.outputs["Color"], next(n for n in nt.nodes if n.type == "BACKGROUND").inputs["Color"])
+bpy.context.scene.world = world
+bpy.ops.wm.save_as_mainfile(filepath=sys.argv[3])
+"""
+
+
+def test_under_a_photographed_sun_no_portal_is_made_unless_the_sun_becomes_a_lamp(tmp_path):
+    """Daylit under Blender's own 'sunrise' map: light-portals refuses (exit 1, the reason and the
+    fix named, nothing written); with --sun-lamp it writes the portals and the Sun lamp."""
+    sunlit = tmp_path / "sunlit.blend"
+    r = subprocess.run([sys.executable, "-c", SUNLIT, ROOT, os.path.join(ROOT, "sample_blends", "daylit.blend"),
+                        str(sunlit)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = tmp_path / "lit.blend"
+    r = _run("tools.openportals", "light-portals", "--blend", str(sunlit), "--out", str(out), tmp_path=tmp_path)
+    assert r.returncode == 1 and "has a sun" in r.stderr and "--sun-lamp" in r.stderr, r.stderr[-2000:]
+    assert "Traceback" not in r.stderr and not out.exists()
+    r = _run("tools.openportals", "light-portals", "--blend", str(sunlit), "--out", str(out), "--sun-lamp",
+             tmp_path=tmp_path)
+    assert r.returncode == 0 and "Sun lamp" in r.stdout, r.stderr[-2000:]
+    check = ("import bpy, sys; bpy.ops.wm.open_mainfile(filepath=sys.argv[1]); "
+             "c = bpy.data.collections['OpenPortals Light Portals']; "
+             "print('PORTALS', sum(o.data.cycles.is_portal for o in c.objects), "
+             "'SUNS', sum(o.type == 'LIGHT' and o.data.type == 'SUN' for o in bpy.data.objects))")
+    r = subprocess.run([sys.executable, "-c", check, str(out)], capture_output=True, text=True, timeout=120)
+    assert "PORTALS 4 SUNS 1" in r.stdout, (r.stdout[-500:], r.stderr[-2000:])

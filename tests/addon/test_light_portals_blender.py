@@ -107,7 +107,7 @@ def test_made_under_a_sky_texture_and_an_hdri(world):
     assert {"sky": "TEX_SKY", "hdri": "TEX_ENVIRONMENT"}[world] in kinds
     # no sun is meant to be seen in the Sky Texture: its disc is off, so Cycles aims no samples at it
     assert not any(n.sun_disc for n in scene.world.node_tree.nodes if n.type == "TEX_SKY")
-    objs, _ = LP.make_light_portals(bpy.context, scene)
+    objs, _ = LP.make_light_portals(bpy.context, scene, allow_sun=True)  # the benchmark's map has a sun
     assert len(objs) == len(sd.EXTERIOR["daylit"]) and all(o.data.cycles.is_portal for o in objs)
 
 
@@ -321,18 +321,21 @@ def _sun_module():
 
 
 def test_a_sun_in_the_image_is_reported_and_made_a_lamp_in_one_undo_step(capfd):
-    """Under the benchmark's HDRI the report names its sun; Sun as a Lamp makes a Sun lamp aimed at
-    it and points the world at a copy of the image without it; one Undo gives back the scene."""
+    """Under the benchmark's HDRI no portal is made, and the report names its sun and the fix; Sun as a
+    Lamp makes the portals and a Sun lamp aimed at the sun, and points the world at a copy of the
+    image without it; one Undo gives back the scene."""
     sun_mod = _sun_module()
     scene = S.build(sd.daylit(), world="hdri")
     found = sun_mod.world_sun(scene)
     assert found.kind == "image" and np.degrees(np.arccos(found.found.direction @ S.SUN)) < 0.5
-    capfd.readouterr()
-    assert bpy.ops.openportals.light_portals() == {"FINISHED"}                  # made, but not silently
-    assert "has a sun" in capfd.readouterr().out
     env = next(n for n in scene.world.node_tree.nodes if n.type == "TEX_ENVIRONMENT")
     image = env.image.name
+    bpy.context.view_layer.update()  # the camera's world matrix as evaluated, as the operator sees it
     before = _state(), image, sorted(i.name for i in bpy.data.images)
+    with pytest.raises(RuntimeError, match="has a sun") as refused:  # an ERROR report, from Python
+        bpy.ops.openportals.light_portals()                                      # portals would make it noisier
+    assert "none made" in str(refused.value) and "Sun as a Lamp" in str(refused.value)
+    assert (_state(), env.image.name, sorted(i.name for i in bpy.data.images)) == before  # nothing changed
     bpy.ops.ed.undo_push(message="before")
     assert bpy.ops.openportals.light_portals(sun_lamp=True) == {"FINISHED"}
     out = capfd.readouterr().out

@@ -109,7 +109,7 @@ def test_tuning_the_world_sampling_is_one_undo_step_and_reported(world, words, c
     before = _state(), _world_state(scene)
     bpy.ops.ed.undo_push(message="before")
     capfd.readouterr()
-    assert bpy.ops.openportals.light_portals(world_sampling=True) == {"FINISHED"}
+    assert bpy.ops.openportals.light_portals(world_sampling=True, sun_lamp=True) == {"FINISHED"}  # its map has a sun
     out = capfd.readouterr().out
     assert f"world '{scene.world.name}' tuned for portals: {words}" in out, out
     assert not scene.cycles.use_guiding and len(_portal_objects()) == 4
@@ -122,6 +122,6 @@ def test_tuning_the_world_sampling_is_one_undo_step_and_reported(world, words, c
 def test_an_images_world_is_left_as_it_is(capfd):
     scene = S.build(sd.daylit(), world="hdri")
     capfd.readouterr()
-    assert bpy.ops.openportals.light_portals(world_sampling=True) == {"FINISHED"}
+    assert bpy.ops.openportals.light_portals(world_sampling=True, sun_lamp=True) == {"FINISHED"}  # its map has a sun
     assert "sampling left as it is" in capfd.readouterr().out
     assert scene.world.cycles.sampling_method == "AUTOMATIC"
