@@ -337,8 +337,10 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
                 keep = None
                 if self.rooms != "ALL":
                     keep, results = rooms_keep(context.scene, self.rooms, self.rooms_collection, self.rooms_reach)
+                found_sun = sun_mod.world_sun(context.scene)  # once: the refusal below finds it again, and says why
+                safe = self.sun_lamp or found_sun is None or found_sun.kind != "image"
                 objs, found = make_light_portals(context, min_size=self.min_size or None, merge_walls=self.merge_walls,
-                                                 keep=keep, allow_sun=self.sun_lamp)
+                                                 keep=keep, allow_sun=safe)
         except Refused:
             return {"CANCELLED"}
         tuned = ""
@@ -346,7 +348,6 @@ class OPENPORTALS_OT_light_portals(bpy.types.Operator):
             tuned = world_sampling.tuned_note(context.scene, world_sampling.tune_world_sampling(context.scene))
         glass = through_note(let_light_through(context.scene)) if self.through_glass else glass_note(context.scene)
         warn = bool(glass) and not self.through_glass
-        found_sun = sun_mod.world_sun(context.scene)
         if self.sun_lamp and found_sun is not None and found_sun.kind == "image":
             sun = sun_mod.sun_as_lamp(context.scene, found_sun)
         else:
