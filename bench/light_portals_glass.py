@@ -56,10 +56,7 @@ def glazed_room():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=32)
-    ap.add_argument("--reference", type=int, default=256)
-    ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--size", type=int, nargs=2, default=SIZE, help="pixels (default %(default)s)")
+    S.render_arguments(ap, size=SIZE)
     a = ap.parse_args(argv)
     size = tuple(a.size)
     scene, pane = glazed_room()

@@ -76,10 +76,7 @@ def case_rows(case, a):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=32)
-    ap.add_argument("--reference", type=int, default=512)
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--size", type=int, nargs=2, default=(96, 72))
+    S.render_arguments(ap, reference=512, seeds=3, size=(96, 72))
     ap.add_argument("--cases", nargs="+", default=CASES)
     a = ap.parse_args(argv)
     a.size = tuple(a.size)

@@ -51,10 +51,7 @@ def variants(found):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=32)
-    ap.add_argument("--reference", type=int, default=256)
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--size", type=int, nargs=2, default=(48, 36))
+    S.render_arguments(ap, seeds=3)
     ap.add_argument("--scenes", nargs="+", default=list(SCENES), choices=list(SCENES))
     ap.add_argument("--worlds", nargs="+", default=["uniform", "sky"])
     a = ap.parse_args(argv)

@@ -73,6 +73,16 @@ def set_hdri_world(scene, path=None):
     return world
 
 
+def render_arguments(ap, *, reference=256, seeds=2, size=(48, 36)):
+    """The equal-time benchmarks' shared arguments on ``ap``: samples per render, the reference's
+    samples, seeds, and the frame size in pixels."""
+    ap.add_argument("--samples", type=int, default=32)
+    ap.add_argument("--reference", type=int, default=reference)
+    ap.add_argument("--seeds", type=int, default=seeds)
+    ap.add_argument("--size", type=int, nargs=2, default=size, help="pixels (default %(default)s)")
+    return ap
+
+
 def interior_sample(interior, camera, target):
     """A generated interior (``core.scenes.interiors``) as :func:`build` takes a sample: its parts
     but the glass, and a camera at ``camera`` looking at ``target``."""

@@ -48,10 +48,7 @@ def score(scene, a, variants, size=SIZE):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=32)
-    ap.add_argument("--reference", type=int, default=256)
-    ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--size", type=int, nargs=2, default=SIZE, help="pixels (default %(default)s)")
+    S.render_arguments(ap, size=SIZE)
     ap.add_argument("--hdri", help="an image file, or the name of one of Blender's photographed studio lights "
                     "(sunrise, sunset, city, ...); default: the generated map")
     ap.add_argument("--turn", type=float, default=0.0,
