@@ -51,7 +51,8 @@ def test_a_space_of_several_boxes_is_painted_in_each_and_the_smaller_box_wins():
     from types import SimpleNamespace
 
     import core
-    grid = core.voxelize(*_cube(), resolution=20)
+    from core.scenes.parts import box as cube
+    grid = core.voxelize(*cube((-0.1, -0.1, -0.1), (1.1, 1.1, 1.1)), resolution=20)
     box = lambda lo, hi: (np.array(lo, float), np.array(hi, float))  # noqa: E731
     scene = SimpleNamespace(areas={}, boxes={"hall": [box((0, 0, 0), (0.3, 1, 1)), box((0.7, 0, 0), (1, 1, 1))],
                                              "nook": [box((0.2, 0.2, 0.2), (0.4, 0.4, 0.4))]})
@@ -64,13 +65,6 @@ def test_a_space_of_several_boxes_is_painted_in_each_and_the_smaller_box_wins():
     assert np.all(space[nook] == 1)  # in both the nook's box and the hall's: the smaller wins
     assert np.all(space[inside & ~nook & ((x < 0.3) | (x > 0.7))] == 2)  # both of the hall's boxes
     assert np.all(space[inside & (x > 0.3) & (x < 0.7) & ~nook] == 0)
-
-
-def _cube():
-    import trimesh
-    m = trimesh.creation.box(extents=(1.2, 1.2, 1.2))
-    m.apply_translation((0.5, 0.5, 0.5))
-    return np.asarray(m.vertices), np.asarray(m.faces)
 
 
 def test_the_fetched_maps_spaces_come_from_their_authors_names():
