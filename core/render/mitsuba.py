@@ -75,7 +75,8 @@ def register(variant: str = VARIANT, threads: int | None = 2):
     return mi
 
 
-def integrator(data, alpha: float = 0.5, max_depth: int = 8, rr_depth: int = 5, route: bool = True):
+def integrator(data, alpha: float = 0.3, max_depth: int = 8, rr_depth: int = 5, route: bool = True,
+               target: str = "passage", margin: float = 4.0):
     """A ``portalpath`` integrator on an in-memory :class:`core.render.portals.PortalData` (or a
     :class:`core.Extraction`), the same as ``{"type": "portalpath", "portals": DIR}`` on its export."""
     mi = load()
@@ -88,4 +89,6 @@ def integrator(data, alpha: float = 0.5, max_depth: int = 8, rr_depth: int = 5, 
     props["max_depth"] = int(max_depth)
     props["rr_depth"] = int(rr_depth)
     props["route"] = bool(route)
+    props["target"] = str(target)
+    props["margin"] = float(margin)
     return portalpath.PortalPathIntegrator(props, data)

@@ -7,8 +7,11 @@ from __future__ import annotations
 
 import drjit as dr
 import mitsuba as mi
+import numpy as np
 
-from .portals import LOOKUP_STEPS, PortalData
+from .portals import LOOKUP_BACK, LOOKUP_NORMAL, PortalData
+
+UNROLL = 4  # regions with at most this many passage boxes evaluate the pdf without a loop
 
 
 def pick(v, axis):
@@ -35,12 +38,21 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
      * - alpha
        - |float|
        - Probability of sampling the portals at a diffuse vertex of a region that holds no
-         emitter and has portals toward one, in [0, 1) (Default: 0.5). 0 gives Mitsuba's ``path``.
+         emitter and has portals toward one, in [0, 1) (Default: 0.3). 0 gives Mitsuba's ``path``.
      * - route
        - |bool|
        - Sample only the portals that lead one region closer to an emitter's region in the
          region graph, and none in an emitter's region (Default: true); false samples all of
          every region's portals.
+     * - target
+       - |string|
+       - What the guided strategy aims at: ``"passage"`` (a point drawn uniformly by volume in the
+         box of each sampled portal's faces grown by ``margin`` voxels: the opening and the walls
+         beside it, which the light that came through lights) or ``"faces"`` (a point drawn
+         uniformly by area on the portal faces). (Default: passage)
+     * - margin
+       - |float|
+       - The passage boxes' margin in voxels, in [0, 64]. (Default: 4)
      * - max_depth
        - |int|
        - Longest path depth (-1: infinite; 1: emitters seen directly). (Default: 8)
@@ -49,14 +61,15 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
        - Depth at which Russian roulette starts. (Default: 5)
 
     Emitter sampling and its MIS are those of ``path``. The continuation direction at a vertex
-    comes from a one-sample mixture: with probability :math:`\alpha` a point drawn uniformly by
-    area on the region's portal faces, else the BSDF; the throughput divides by
-    :math:`\alpha p_\mathrm{portal} + (1-\alpha) p_\mathrm{bsdf}`, and that mixture pdf is the one
-    the emitter hit and the emitter sample weigh against. :math:`p_\mathrm{portal}(\omega)` sums
-    :math:`p_A\,t^2/|\cos\theta|` over every crossing of the ray with the region's portal faces
-    (merged into rectangles, intersected analytically), so it is exact for any direction and the
-    estimator is unbiased (docs/rendering.md). The region of a vertex is the label half a voxel
-    off the surface (then 1.5, 2.5 voxels) in the exported grid.
+    comes from a one-sample mixture: with probability :math:`\alpha` toward a point of the
+    region's passages (or portal faces), else the BSDF; the throughput divides by
+    :math:`\alpha p_\mathrm{guide} + (1-\alpha) p_\mathrm{bsdf}`, and that mixture pdf is the one
+    the emitter hit and the emitter sample weigh against. :math:`p_\mathrm{guide}(\omega)` is exact
+    for any direction: for the passage boxes, :math:`(t_1^3 - t_0^3) / 3V` over the ray's chord
+    through each box; for the faces, :math:`p_A\,t^2/|\cos\theta|` summed over every crossing of
+    the ray with the faces (merged into rectangles, intersected analytically). So the estimator is
+    unbiased (docs/rendering.md). The region of a vertex is the label half a voxel off the surface
+    (then 1.5, 2.5 voxels), else back along the incoming ray, in the exported grid.
 
     .. tabs::
 
@@ -72,11 +85,17 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
         self.max_depth = int(props.get("max_depth", 8))
         self.max_depth = 0xFFFFFFFF if self.max_depth < 0 else self.max_depth
         self.rr_depth = int(props.get("rr_depth", 5))
-        self.alpha = float(props.get("alpha", 0.5))
+        self.alpha = float(props.get("alpha", 0.3))
         if not 0.0 <= self.alpha < 1.0:
             raise ValueError(f"portalpath: alpha must be in [0, 1) (the BSDF keeps a share, so the estimator stays "
                              f"unbiased); got {self.alpha}")
         self.use_route = bool(props.get("route", True))
+        self.target = str(props.get("target", "passage"))
+        if self.target not in ("faces", "passage"):
+            raise ValueError(f"portalpath: target must be 'faces' or 'passage'; got {self.target!r}")
+        self.margin = float(props.get("margin", 4.0))
+        if not 0.0 <= self.margin <= 64.0:
+            raise ValueError(f"portalpath: margin must be in [0, 64] voxels; got {self.margin}")
         if data is None:
             data = PortalData.from_directory(str(props.get("portals", "")))
         self.data = data
@@ -89,33 +108,49 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
             return self.prepared[1]
         d = self.data
         emitters = d.emitter_regions(emitter_points(scene)) if self.use_route else ()
-        t = d.tables(emitters, self.alpha)
+        t = d.tables(emitters, self.alpha, self.margin)
         lab = d.labels
+        box_lo, box_hi = t["box_lo"], t["box_hi"]
+        if self.target == "passage":  # the box that the region's passage boxes fill
+            box_lo, box_hi = box_lo.copy(), box_hi.copy()
+            for r in np.flatnonzero(t["pbox_count"]):
+                sl = slice(t["pbox_offset"][r], t["pbox_offset"][r] + t["pbox_count"][r])
+                box_lo[r], box_hi[r] = t["pbox_lo"][sl].min(axis=0), t["pbox_hi"][sl].max(axis=0)
         g = {"labels": mi.UInt32(lab.ravel().astype("uint32")), "alpha": mi.Float(t["alpha"]),
              "offset": mi.UInt32(t["offset"].astype("uint32")), "count": mi.UInt32(t["count"].astype("uint32")),
              "entry": mi.UInt32(t["entry_face"].astype("uint32")),
              "corner": mi.Point3f(*t["corner"].T.astype("float32")) if len(d.faces) else None,
              "e1": mi.Vector3f(*t["e1"].T.astype("float32")) if len(d.faces) else None,
              "e2": mi.Vector3f(*t["e2"].T.astype("float32")) if len(d.faces) else None,
-             "box_lo": mi.Point3f(*t["box_lo"].T.astype("float32")),
-             "box_hi": mi.Point3f(*t["box_hi"].T.astype("float32")),
+             "box_lo": mi.Point3f(*box_lo.T.astype("float32")),
+             "box_hi": mi.Point3f(*box_hi.T.astype("float32")),
              "rect_offset": mi.UInt32(t["rect_offset"].astype("uint32")),
              "rect_count": mi.UInt32(t["rect_count"].astype("uint32")),
              "rect_axis": mi.UInt32(t["rect_axis"].astype("uint32")), "rect_plane": mi.Float(t["rect_plane"]),
              "rect_lo": mi.Point2f(*t["rect_lo"].T.astype("float32")),
              "rect_hi": mi.Point2f(*t["rect_hi"].T.astype("float32")),
              "shape": [int(n) for n in lab.shape], "origin": [float(x) for x in d.origin],
+             "pbox_offset": mi.UInt32(t["pbox_offset"].astype("uint32")),
+             "pbox_count": mi.UInt32(t["pbox_count"].astype("uint32")),
+             "pbox_lo": mi.Point3f(*t["pbox_lo"].T.astype("float32")) if len(t["pbox_lo"]) else None,
+             "pbox_hi": mi.Point3f(*t["pbox_hi"].T.astype("float32")) if len(t["pbox_lo"]) else None,
+             "pbox_max": int(t["pbox_count"].max()) if len(t["pbox_count"]) else 0,
              "vs": float(d.voxel_size), "area": float(t["face_area"]), "any": bool(t["alpha"].max() > 0)}
         self.prepared = (id(scene), g)
         return g
 
     def region_of(self, g, si, ray_d):
-        """The label at the vertex (0 when none), looked up off the side the ray came from."""
+        """The label at the vertex (0 when none): looked up one voxel off the surface on the side the
+        ray came from, then two voxels back along the incoming ray, which crossed empty space (at
+        most 0.9 of the ray's length): a vertex in a corner, where the normal step lands in a scene
+        voxel, still finds its region."""
         n = dr.select(dr.dot(si.n, ray_d) < 0, si.n, -si.n)
         nx, ny, nz = g["shape"]
         out = mi.UInt32(0)
-        for step in LOOKUP_STEPS:
-            q = (si.p + n * (step * g["vs"]) - mi.Point3f(g["origin"])) / g["vs"]
+        probes = [n * (step * g["vs"]) for step in LOOKUP_NORMAL]
+        probes += [-ray_d * dr.minimum(step * g["vs"], 0.9 * si.t) for step in LOOKUP_BACK]
+        for off in probes:
+            q = (si.p + off - mi.Point3f(g["origin"])) / g["vs"]
             i, j, k = mi.Int32(dr.floor(q.x)), mi.Int32(dr.floor(q.y)), mi.Int32(dr.floor(q.z))
             inside = (i >= 0) & (j >= 0) & (k >= 0) & (i < nx) & (j < ny) & (k < nz)
             idx = mi.UInt32((i * ny + j) * nz + k)
@@ -139,6 +174,61 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
         y = (dr.gather(mi.Point3f, g["corner"], face, active) + dr.gather(mi.Vector3f, g["e1"], face, active) * u_pos.x
              + dr.gather(mi.Vector3f, g["e2"], face, active) * u_pos.y)
         return dr.normalize(y - p)
+
+    def sample_passage(self, g, p, region, u_box, u_pos, active):
+        """A direction toward a point drawn uniformly by volume in one of the region's passage
+        boxes (each box chosen with probability 1/count; the remainder of ``u_box`` gives the third
+        coordinate)."""
+        count = dr.gather(mi.UInt32, g["pbox_count"], region, active)
+        scaled = u_box * mi.Float(count)
+        k = dr.minimum(mi.UInt32(scaled), dr.maximum(count, 1) - 1)
+        w = dr.clip(scaled - mi.Float(k), 0.0, 1.0)
+        b = dr.gather(mi.UInt32, g["pbox_offset"], region, active) + k
+        lo, hi = dr.gather(mi.Point3f, g["pbox_lo"], b, active), dr.gather(mi.Point3f, g["pbox_hi"], b, active)
+        y = lo + (hi - lo) * mi.Vector3f(u_pos.x, u_pos.y, w)
+        return dr.normalize(y - p)
+
+    @dr.syntax
+    def passage_pdf(self, g, p, d, region, active):
+        """Solid-angle density of :meth:`sample_passage` at ``d``: for each box, (1/count) times the
+        integral of the volume density 1/V along the ray's chord through it, ∫ t² dt / V =
+        (t1³ - t0³) / (3 V), with t0 clamped at the origin (which may lie inside a box)."""
+        count = dr.gather(mi.UInt32, g["pbox_count"], region, active)
+        first = dr.gather(mi.UInt32, g["pbox_offset"], region, active)
+        n = dr.select(active, count, 0)
+        share = dr.select(count > 0, dr.rcp(mi.Float(count)), 0.0)
+        inv = dr.rcp(d)
+        pdf = mi.Float(0.0)
+        if dr.hint(g["pbox_max"] <= UNROLL, mode="scalar"):  # straight-line code for a few boxes
+            for j in range(g["pbox_max"]):
+                pdf += self.chord(g, p, inv, first + j, share, active & (j < n))
+        else:
+            i = mi.UInt32(0)
+            while i < n:
+                pdf += self.chord(g, p, inv, first + i, share, True)
+                i += 1
+        return pdf
+
+    def chord(self, g, p, inv, box, share, active):
+        """share x (t1³ - t0³) / 3V for the ray's chord [t0, t1] through passage box ``box``."""
+        lo, hi = dr.gather(mi.Point3f, g["pbox_lo"], box, active), dr.gather(mi.Point3f, g["pbox_hi"], box, active)
+        ta, tb = (lo - p) * inv, (hi - p) * inv
+        t_near, t_far = dr.minimum(ta, tb), dr.maximum(ta, tb)
+        t0 = dr.maximum(dr.maximum(dr.maximum(t_near.x, t_near.y), t_near.z), 0.0)
+        t1 = dr.minimum(dr.minimum(t_far.x, t_far.y), t_far.z)
+        ext = hi - lo
+        hit = active & (t1 > t0) & dr.isfinite(t1)
+        return dr.select(hit, share * (t1 * t1 * t1 - t0 * t0 * t0) / (3.0 * ext.x * ext.y * ext.z), 0.0)
+
+    def guide_sample(self, g, p, region, u_face, u_pos, active):
+        if self.target == "passage":
+            return self.sample_passage(g, p, region, u_face, u_pos, active)
+        return self.sample_portal(g, p, region, u_face, u_pos, active)
+
+    def guide_pdf(self, g, p, d, region, active):
+        if self.target == "passage":
+            return self.passage_pdf(g, p, d, region, active)
+        return self.portal_pdf(g, p, d, region, active)
 
     @dr.syntax
     def portal_pdf(self, g, p, d, region, active):
@@ -201,7 +291,9 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
             val_em, bsdf_pdf_em = bsdf.eval_pdf(ctx, si, si.to_local(ds.d), active_em)
             mix_em = bsdf_pdf_em
             if dr.hint(guided, mode="scalar"):
-                p_em = self.portal_pdf(g, si.p, ds.d, region, active_em & (alpha > 0))
+                # the guide's pdf only where the emitter sample carries light (an occluded one adds 0)
+                lit = dr.any(mi.unpolarized_spectrum(em_weight) != 0.0)
+                p_em = self.guide_pdf(g, si.p, ds.d, region, active_em & (alpha > 0) & lit)
                 mix_em = alpha * p_em + (1.0 - alpha) * bsdf_pdf_em
             mis_em = dr.select(ds.delta, 1.0, mis_weight(ds.pdf, mix_em))
             L += dr.select(active_em, beta * mis_em * val_em * em_weight, 0.0)
@@ -216,9 +308,13 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
             delta_next = mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta)
             if dr.hint(guided, mode="scalar"):
                 mixed = active_next & (alpha > 0)
-                wo = dr.select(use_portal, self.sample_portal(g, si.p, region, u_face, u_pos, use_portal), wo)
-                val, p_b = bsdf.eval_pdf(ctx, si, si.to_local(wo), mixed)
-                p_mix = alpha * self.portal_pdf(g, si.p, wo, region, mixed) + (1.0 - alpha) * p_b
+                wo = dr.select(use_portal, self.guide_sample(g, si.p, region, u_face, u_pos, use_portal), wo)
+                # the BSDF's value and pdf: evaluated for a portal direction; for its own sample,
+                # taken from the sample (value = weight x pdf), which saves an evaluation
+                val_p, p_b_p = bsdf.eval_pdf(ctx, si, si.to_local(wo), mixed & use_portal)
+                val = dr.select(use_portal, val_p, bsdf_w * bs.pdf)
+                p_b = dr.select(use_portal, p_b_p, bs.pdf)
+                p_mix = alpha * self.guide_pdf(g, si.p, wo, region, mixed) + (1.0 - alpha) * p_b
                 weight = dr.select(mixed, dr.select(p_mix > 0, val / p_mix, 0.0), weight)
                 pdf_next = dr.select(mixed, p_mix, pdf_next)
                 delta_next = dr.select(mixed, False, delta_next)
@@ -242,7 +338,8 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
         return []
 
     def to_string(self):
-        return f"PortalPathIntegrator[alpha={self.alpha}, max_depth={self.max_depth}, route={self.use_route}]"
+        return (f"PortalPathIntegrator[alpha={self.alpha}, target={self.target}, margin={self.margin}, "
+                f"max_depth={self.max_depth}, route={self.use_route}]")
 
 
 def emitter_points(scene) -> list:

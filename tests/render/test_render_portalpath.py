@@ -26,12 +26,13 @@ def _renders(mi, scene, integrator, spp, seeds):
     return np.stack([np.array(mi.render(scene, integrator=integrator, spp=spp, seed=s)) for s in seeds])
 
 
-def test_portalpath_is_unbiased_against_path(mi):
+@pytest.mark.parametrize("target", ["passage", "faces"])
+def test_portalpath_is_unbiased_against_path(mi, target):
     """Mean over seeds per pixel and in total, within the seeds' statistical error."""
     _, ex = ajar()
     scene = mi.load_dict(ajar_dict(size=(16, 12)))
     path = mi.load_dict({"type": "path", "max_depth": 6})
-    guided = opm.integrator(ex, alpha=0.6, max_depth=6)
+    guided = opm.integrator(ex, alpha=0.6, max_depth=6, target=target)
     a = _renders(mi, scene, path, 32, range(SEEDS)).mean(axis=-1)
     b = _renders(mi, scene, guided, 32, range(1000, 1000 + SEEDS)).mean(axis=-1)
     se = np.sqrt(a.var(axis=0, ddof=1) / SEEDS + b.var(axis=0, ddof=1) / SEEDS)
@@ -43,12 +44,12 @@ def test_portalpath_is_unbiased_against_path(mi):
     assert abs(z_total) < 3.5, (ta.mean(), tb.mean(), z_total)
 
 
-@pytest.fixture(scope="module")
-def pdf_setup(mi):
+@pytest.fixture(scope="module", params=["faces", "passage"])
+def pdf_setup(mi, request):
     """The guided integrator's tables for the ajar door, and a point 1 m before the door's gap."""
     s, ex = ajar()
     scene = mi.load_dict(ajar_dict())
-    integ = opm.integrator(ex, alpha=0.5)
+    integ = opm.integrator(ex, alpha=0.5, target=request.param)
     g = integ.prepare(scene)
     d = PortalData.from_extraction(ex)
     main = int(d.region_at([s.camera])[0])
@@ -66,7 +67,7 @@ def g_faces(g, region):
 
 def _pdf(mi, integ, g, region, x, dirs):
     n = len(dirs)
-    return np.array(integ.portal_pdf(g, mi.Point3f(*np.tile(x, (n, 1)).T.astype(np.float32)),
+    return np.array(integ.guide_pdf(g, mi.Point3f(*np.tile(x, (n, 1)).T.astype(np.float32)),
                                      mi.Vector3f(*dirs.T.astype(np.float32)), mi.UInt32(np.full(n, region)),
                                      mi.Bool(np.ones(n, bool))))
 
@@ -88,7 +89,7 @@ def test_the_portal_pdf_integrates_to_one_and_matches_its_samples(mi, pdf_setup)
     # a histogram of sampled directions against the pdf's integral over the same bins
     m = 200_000
     u = rng.random((m, 3)).astype(np.float32)
-    d = np.array(integ.sample_portal(g, mi.Point3f(*np.tile(x, (m, 1)).T.astype(np.float32)),
+    d = np.array(integ.guide_sample(g, mi.Point3f(*np.tile(x, (m, 1)).T.astype(np.float32)),
                                      mi.UInt32(np.full(m, region)), mi.Float(u[:, 0]), mi.Point2f(u[:, 1], u[:, 2]),
                                      mi.Bool(np.ones(m, bool)))).T
     bins = lambda v: (np.digitize(v[:, 2], np.linspace(-1, 1, 21)) * 100
@@ -100,6 +101,30 @@ def test_the_portal_pdf_integrates_to_one_and_matches_its_samples(mi, pdf_setup)
     assert tv < 0.03
     # p_portal is exact for any direction: the sampled ones carry the density of their bin
     assert (_pdf(mi, integ, g, region, x, d[:2000]) > 0).all()
+
+
+def test_the_passage_pdf_integrates_to_one_from_inside_its_box(mi):
+    """A vertex inside a passage box (the chord then starts at the vertex): still a density."""
+    s, ex = ajar()
+    integ = opm.integrator(ex, alpha=0.5, target="passage", margin=4.0)
+    g = integ.prepare(mi.load_dict(ajar_dict()))
+    d = PortalData.from_extraction(ex)
+    main = int(d.region_at([s.camera])[0])
+    off = int(np.array(g["pbox_offset"])[main])
+    lo, hi = np.array(g["pbox_lo"])[:, off], np.array(g["pbox_hi"])[:, off]
+    x = lo + 0.3 * (hi - lo)
+    n = 1_000_000
+    pdf = _pdf(mi, integ, g, main, x, _uniform_sphere(n, np.random.default_rng(4)))
+    total, err = 4 * np.pi * pdf.mean(), 4 * np.pi * pdf.std() / np.sqrt(n)
+    assert abs(total - 1) < max(5 * err, 0.01), (total, err)
+
+
+def test_bad_target_and_margin_are_refused(mi):
+    _, ex = ajar()
+    with pytest.raises(ValueError, match="target"):
+        opm.integrator(ex, target="volume")
+    with pytest.raises(ValueError, match="margin"):
+        opm.integrator(ex, target="passage", margin=-1)
 
 
 def test_a_closed_emitting_box_holds_le_over_one_minus_albedo(mi):
