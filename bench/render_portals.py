@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import time
 
@@ -57,10 +58,33 @@ def scenes():
     light = [{"type": "square", "centre": s.light, "size": 0.4, "radiance": 400.0}]
     back = s.points["back_room"]
     up = [dict(light[0], down=False, radiance=400.0)]
+    # Veach's ajar door: the lamp hangs behind the leaf on the hinge side, below the lintel, so
+    # no light goes straight through the gap; the main room is lit by light that bounced first
+    pendant = [{"type": "square", "centre": (1.8, 7.9, 1.95), "size": 0.6, "radiance": 60.0}]
     return {"ajar_door": (parts, s.camera, s.camera_target, light),
+            "ajar_door_pendant": (parts, s.camera, s.camera_target, pendant),
             "ajar_door_uplight": (parts, s.camera, s.camera_target, up),
             "ajar_door_lit_room": (parts, back + np.array([0.0, 1.6, 0.2]), s.points["back_room_behind_door"], light),
-            "cornell": cornell()}
+            "cornell": cornell(),
+            "corridor": corridor_scene(),
+            "house": house_scene()}
+
+
+def corridor_scene():
+    """The Corridor sample seen from inside the corridor; the lamp in the hall beyond its three
+    narrow exits."""
+    s = sample_scene("corridor")
+    parts = [(p.name, p.vertices, p.triangles, osc.GREY) for p in s.parts]
+    return parts, s.camera, s.camera_target, [{"type": "square", "centre": s.light, "size": 0.4, "radiance": 400.0}]
+
+
+def house_scene():
+    """The House sample: the camera in the ground-floor hall looking at the stairs, one lamp in
+    the first bedroom upstairs (its door ajar onto the landing, then the stair well, then the hall)."""
+    from core.scenes.house import house
+    s = house()
+    parts = [(p.name, p.vertices, p.triangles, osc.GREY) for p in s.parts]
+    return parts, s.camera, s.camera_target, [{"type": "square", "centre": s.light, "size": 0.4, "radiance": 400.0}]
 
 
 def opm_data(ex):
@@ -112,7 +136,10 @@ def camera_region_mask(mi, scene, data, camera):
     p, n = img[..., -6:-3].reshape(-1, 3), img[..., -3:].reshape(-1, 3)
     n = n * np.sign(np.sum(n * (np.asarray(camera) - p), axis=1, keepdims=True))
     mine = data.region_at([camera])[0]
-    return (data.region_at(p, n) == mine).reshape(img.shape[:2])
+    back = p - np.asarray(camera, np.float64)
+    dist = np.linalg.norm(back, axis=1)
+    inc = back / np.maximum(dist, 1e-12)[:, None]
+    return (data.region_at(p, n, inc, dist) == mine).reshape(img.shape[:2])
 
 
 def measure(mi, scene, integ, ref, refs, budgets, repeat, tps):
@@ -123,10 +150,12 @@ def measure(mi, scene, integ, ref, refs, budgets, repeat, tps):
         timed(mi, scene, integ, spp, 7)  # a new sample count may compile a new kernel
         runs = [timed(mi, scene, integ, spp, 100 + 17 * r + spp) for r in range(repeat)]
         err = [np.mean((img - ref) ** 2, axis=-1) - refs["var"] for img, _ in runs]
+        rel = float(np.mean([np.mean(e / refs["rel_den"]) for e in err]))
         mse = max(float(np.mean(err)), 1e-30)
         mse_main = max(float(np.mean([e[refs["mask"]].mean() for e in err])), 1e-30)
         rows.append({"budget_s": b, "spp": spp, "seconds": float(np.mean([s for _, s in runs])), "mse": mse,
-                     "rmse": float(np.sqrt(mse)), "mse_main": mse_main, "rmse_main": float(np.sqrt(mse_main))})
+                     "rmse": float(np.sqrt(mse)), "mse_main": mse_main, "rmse_main": float(np.sqrt(mse_main)),
+                     "relmse": max(rel, 1e-30)})
     return rows
 
 
@@ -135,13 +164,17 @@ def run_scene(mi, name, spec, args):
     ex = extraction_of(parts, args.resolution)
     scene = mi.load_dict(osc.scene_dict(parts, camera, target, lights, size=args.size))
     ref, ref_var = reference(mi, scene, args.ref_spp)
-    refs = {"var": ref_var, "mask": camera_region_mask(mi, scene, opm_data(ex), camera)}
+    lum = ref.mean(axis=-1)
+    refs = {"var": ref_var, "mask": camera_region_mask(mi, scene, opm_data(ex), camera),
+            "rel_den": lum ** 2 + (0.1 * lum.mean()) ** 2}
     out = {"scene": name, "regions": len(ex.regions), "portals": len(ex.portals), "ref_spp": args.ref_spp,
            "ref_mean": float(ref.mean()), "ref_rmse": float(np.sqrt(ref_var.mean())),
            "main_pixels": float(refs["mask"].mean())}
     integs = {"path": mi.load_dict({"type": "path", "max_depth": 8})}
     for a in args.alpha:
-        integs[f"portalpath a={a}"] = opm.integrator(ex, alpha=a, max_depth=8)
+        for target in args.target:
+            integs[f"portalpath {target} a={a}"] = opm.integrator(ex, alpha=a, max_depth=8, target=target,
+                                                                 margin=args.margin)
     tpss = seconds_per_spp(mi, scene, integs)
     for key, integ in integs.items():
         tps = tpss[key]
@@ -158,9 +191,15 @@ def ratios(out):
             continue
         tq = r["seconds_per_spp"]
         pairs = list(zip(out["path"]["rows"], r["rows"]))
-        for m in ("mse", "mse_main"):
+        for m in ("mse", "mse_main", "relmse"):
             r["ratio_" + m] = [float(np.sqrt(p[m] * p["spp"] * tp / (q[m] * q["spp"] * tq))) for p, q in pairs]
         r["ratio_equal_spp"] = [float(np.sqrt(p["mse"] * p["spp"] / (q["mse"] * q["spp"]))) for p, q in pairs]
+    # what portals cannot touch: path's squared error on the pixels outside the camera's region
+    # (guiding acts only where a region has portals toward the light); with it left as it is and
+    # the rest brought to zero, the RMSE ratio at equal samples is at most 1/sqrt(share)
+    share = [max(1e-9, 1 - out["main_pixels"] * row["mse_main"] / row["mse"]) for row in out["path"]["rows"]]
+    out["path"]["outside_share"] = [float(x) for x in share]
+    out["path"]["bound_equal_spp"] = [float(1 / np.sqrt(x)) for x in share]
     return out
 
 
@@ -168,6 +207,9 @@ def report(res):
     print(f"\n{res['scene']}: {res['regions']} regions, {res['portals']} portals; reference {res['ref_spp']} spp "
           f"(mean {res['ref_mean']:.4g}, its own RMSE {res['ref_rmse']:.2g}); {100 * res['main_pixels']:.0f}% of "
           "the pixels see the camera's region")
+    print("  share of path's squared error outside the camera's region: "
+          + ", ".join(f"{x:.2f}" for x in res["path"]["outside_share"]) + " (so portals gain at most "
+          + ", ".join(f"{x:.2f}" for x in res["path"]["bound_equal_spp"]) + "x at equal spp on the image)")
     for key, r in res.items():
         if not isinstance(r, dict):
             continue
@@ -177,23 +219,27 @@ def report(res):
         if "ratio_mse" in r:
             print(f"  {'':18s} path/portalpath RMSE at equal time: image "
                   + ", ".join(f"{x:.2f}" for x in r["ratio_mse"]) + "; camera's region "
-                  + ", ".join(f"{x:.2f}" for x in r["ratio_mse_main"]) + "; at equal spp: image "
+                  + ", ".join(f"{x:.2f}" for x in r["ratio_mse_main"]) + "; relative MSE "
+                  + ", ".join(f"{x:.2f}" for x in r["ratio_relmse"]) + "; at equal spp: image "
                   + ", ".join(f"{x:.2f}" for x in r["ratio_equal_spp"]))
 
 
 def markdown(results, load) -> str:
     """The docs' table: one row per scene and portalpath variant."""
     lines = [f"Load average at the start {load[0]:.2f} (1 min) / {load[1]:.2f} (5 min) on {os.cpu_count()} cores.", "",
-             "| scene | portals | path µs/sample | portalpath µs/sample | budgets (s) | RMSE path/portalpath at equal "
-             "time: image | same, camera's region | at equal spp: image |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| scene (portalpath) | portals | path µs/sample | portalpath µs/sample | budgets (s) | RMSE path/portalpath "
+             "at equal time: image | same, camera's region | relative RMSE, image | at equal spp: image |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for res in results:
         for key, r in res.items():
             if not isinstance(r, dict) or "ratio_mse" not in r:
                 continue
             f = lambda xs: ", ".join(f"{x:.2f}" for x in xs)
             budgets = ", ".join(f"{row['budget_s']:g}" for row in r["rows"])
-            lines.append(f"| {res['scene']} ({key.split()[-1]}) | {res['portals']} | {res['path']['us_per_sample']:.2f} | "
+            lines.append(f"| {res['scene']} ({' '.join(key.split()[1:])}) | {res['portals']} | "
+                         f"{res['path']['us_per_sample']:.2f} | "
                          f"{r['us_per_sample']:.2f} | {budgets} | {f(r['ratio_mse'])} | {f(r['ratio_mse_main'])} | "
+                         f"{f(r.get('ratio_relmse', []))} | "
                          f"{f(r['ratio_equal_spp'])} |")
     return "\n".join(lines)
 
@@ -204,8 +250,14 @@ def main(argv=None):
     ap.add_argument("--out", default=None, help="write render_portals.json here")
     ap.add_argument("--alpha", type=float, nargs="+", default=None)
     ap.add_argument("--repeat", type=int, default=None)
+    ap.add_argument("--target", nargs="+", default=["passage", "faces"], choices=["passage", "faces"],
+                    help="what portalpath samples: the passage boxes, the portal faces (both by default)")
+    ap.add_argument("--margin", type=float, default=4.0, help="passage box margin, voxels")
     ap.add_argument("--scenes", nargs="+", default=None)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--cycles", action="store_true",
+                    help="also run bench/render_cycles_guiding.py (Cycles with and without path guiding) on the "
+                         "same scenes and print both gains in one table")
     ap.add_argument("--table", default=None, help="print the docs' table of a render_portals.json and stop")
     args = ap.parse_args(argv)
     if args.table:
@@ -236,6 +288,29 @@ def main(argv=None):
         os.makedirs(args.out, exist_ok=True)
         with open(os.path.join(args.out, "render_portals.json"), "w", encoding="utf-8") as f:
             json.dump({"load_start": load0, "load_end": load1, "size": args.size, "results": results}, f, indent=1)
+    if args.cycles:
+        out = args.out or os.path.join(ROOT, "out", "bench")
+        cmd = [sys.executable, os.path.join(ROOT, "bench", "render_cycles_guiding.py"), "--out", out,
+               "--scenes", *[r["scene"] for r in results]] + (["--quick"] if args.quick else [])
+        subprocess.run(cmd, check=True)  # a process of its own: bpy and Mitsuba each bring an LLVM
+        with open(os.path.join(out, "render_cycles_guiding.json"), encoding="utf-8") as f:
+            print("\n" + side_by_side(results, json.load(f)["results"]))
+
+
+def side_by_side(results, cycles) -> str:
+    """One table: portalpath's gain over path and Cycles guiding's over plain Cycles, at equal time."""
+    by_scene = {c["scene"]: c for c in cycles}
+    lines = ["| scene | portalpath (passage) / path, RMSE at equal time over the budgets | Cycles guiding / plain, "
+             "RMSE at equal time over the sample counts | the same, at equal samples |", "| --- | --- | --- | --- |"]
+    f = lambda xs: ", ".join(f"{x:.2f}" for x in xs)
+    for res in results:
+        key = next((k for k in res if k.startswith("portalpath passage")), None)
+        c = by_scene.get(res["scene"])
+        if key is None or c is None:
+            continue
+        lines.append(f"| {res['scene']} | {f(res[key]['ratio_mse'])} | {f(c['ratio_equal_time'])} | "
+                     f"{f(c['ratio_equal_spp'])} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
