@@ -74,6 +74,19 @@ def _parser():
     lp.add_argument("--sun-lamp", action="store_true",
                     help="where the world's image has a sun (without this, no portal is made there: they make a "
                          "sunlit image noisier), take it into a Sun lamp aimed at it first, as Sun as a Lamp does")
+    rm = sub.add_parser("render-mitsuba", help="render the scene in Mitsuba 3 with portalpath, the portal-guided path "
+                        "tracer (needs Mitsuba in this Python: pip install -r requirements-render.txt)")
+    sizes(rm)
+    rm.add_argument("--out", required=True, metavar="IMAGE", help="the image to write: .exr (linear) or .png")
+    rm.add_argument("--integrator", default="portalpath", choices=["portalpath", "path"],
+                    help="portalpath (default) or Mitsuba's own path tracer, for comparison")
+    rm.add_argument("--spp", type=int, default=64, help="samples per pixel (default 64)")
+    rm.add_argument("--size", help="image size WxH (default: the scene's render resolution)")
+    rm.add_argument("--alpha", type=float, default=0.3, help="portalpath's share of portal samples, in [0, 1)")
+    rm.add_argument("--max-depth", type=int, default=8, help="longest path (default 8)")
+    rm.add_argument("--seed", type=int, default=0)
+    rm.add_argument("--portals", metavar="DIR", help="read the portals exported to DIR (portals.npz) instead of "
+                    "extracting")
     return p
 
 
@@ -247,6 +260,8 @@ def _run(a) -> dict:
     ov = overrides_of(a)
     if a.cmd == "light-portals":
         return _light_portals(a, ov)
+    if a.cmd == "render-mitsuba":
+        return _render_mitsuba(a, ov)
     formats = _formats(a.formats)
     if a.cmd == "demo":
         try:
@@ -282,6 +297,39 @@ def _light_portals(a, ov) -> dict:
     if glass:
         print(f"OpenPortals: warning{glass[1:]}", file=sys.stderr, flush=True)
     return {"blend": a.out}
+
+
+def _render_mitsuba(a, ov) -> dict:
+    from . import mitsuba_render
+    size = None
+    if a.size:
+        try:
+            size = tuple(int(x) for x in a.size.lower().split("x"))
+            assert len(size) == 2 and min(size) > 0
+        except (ValueError, AssertionError) as exc:
+            raise UsageError(f"--size must be WIDTHxHEIGHT; got {a.size!r}") from exc
+    if a.spp <= 0 or not 0 <= a.alpha < 1 or a.max_depth == 0 or a.max_depth < -1:
+        raise UsageError(f"--spp must be positive, --alpha in [0, 1) and --max-depth -1 or positive; got "
+                         f"{a.spp}, {a.alpha:g}, {a.max_depth}")
+    if os.path.splitext(a.out)[1].lower() not in (".exr", ".png"):
+        raise UsageError(f"--out must be an .exr or .png image; got {a.out!r}")
+    check_out(os.path.dirname(os.path.abspath(a.out)))
+    if a.portals and not os.path.isfile(os.path.join(a.portals, "portals.npz")):
+        raise UsageError(f"--portals: no portals.npz in {a.portals!r} (write it with extract --formats json)")
+    _open(a)
+    scene = _scene(a.scene)
+    apply_choices(scene, a.collection, a.bounds, a.glass)
+    options = mitsuba_render.RenderOptions(a.integrator, a.spp, size, a.alpha, a.max_depth, a.seed,
+                                           ov.pop("threads", None), a.portals)
+    r = mitsuba_render.render_mitsuba(bpy.context, scene, a.out, options, **ov)
+    where = f", {r['regions']} regions, {r['portals']} portals" if "portals" in r else ""
+    print(f"OpenPortals: {r['integrator']} {r['spp']} spp at {r['size'][0]}x{r['size'][1]} in {r['render_s']:.1f} s "
+          f"(extraction {r['extract_s']:.1f} s{where}; {r['lights']} light(s)"
+          f"{', world colour' if r['world'] else ''})", flush=True)
+    if r["skipped_lights"]:
+        print(f"OpenPortals: warning: lights not bridged to Mitsuba (sun, spot, disc or ellipse): "
+              f"{', '.join(r['skipped_lights'])}", file=sys.stderr, flush=True)
+    return {"image": a.out}
 
 
 def _open(a):

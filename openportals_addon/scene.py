@@ -133,7 +133,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
     dg = _depsgraph(context, scene, view_layer)
     skip = bool(getattr(settings, "skip_see_through", False))
     clear, see_through_faces = set(), 0
-    vs, ts, names = [], [], set()
+    vs, ts, names, parts = [], [], set(), []
     offset = 0
     cache = {}
     for inst in dg.object_instances:
@@ -166,6 +166,7 @@ def gather(context, scene=None, view_layer=None, settings=None):
         ts.append(t + offset)
         offset += len(v)
         names.add(owner.name)
+        parts.append((owner.name, len(t), base_colour(ob)))
     if not vs:
         n = len(candidates)
         raise ValueError(
@@ -177,8 +178,23 @@ def gather(context, scene=None, view_layer=None, settings=None):
     # is no ceiling, so the rooms under it open to the sky)
     hidden = sorted(o.name for o in candidates if o.hide_get(view_layer=view_layer) and not o.hide_render)
     info = {"objects": sorted(names), "vertices": int(len(v)), "triangles": int(len(t)), "hidden": hidden,
-            "see_through": sorted(clear), "see_through_triangles": see_through_faces}
+            "see_through": sorted(clear), "see_through_triangles": see_through_faces,
+            "parts": parts}  # (object, its triangles' count, in order, base colour): what a renderer bridge needs
     return v, t, info
+
+
+def base_colour(obj) -> tuple:
+    """Linear RGB of an object's first material: its Principled or Diffuse BSDF's colour, else the
+    material's viewport colour; Blender's default grey (0.8) without a material."""
+    mat = next((slot.material for slot in getattr(obj, "material_slots", ()) if slot.material), None)
+    if mat is None:
+        return (0.8, 0.8, 0.8)
+    tree = mat.node_tree if getattr(mat, "node_tree", None) is not None else None
+    for node in (tree.nodes if tree is not None else ()):
+        socket = node.inputs.get("Base Color") or (node.inputs.get("Color") if node.type == "BSDF_DIFFUSE" else None)
+        if node.type in ("BSDF_PRINCIPLED", "BSDF_DIFFUSE") and socket is not None:
+            return tuple(float(c) for c in socket.default_value[:3])
+    return tuple(float(c) for c in mat.diffuse_color[:3])
 
 
 def see_through_message(info) -> str:
