@@ -6,7 +6,10 @@ Two cues from the room-segmentation literature, computed from the grid alone (z 
   (from the surface below to the surface above). A node's height is the median span over its
   voxels. An aisle under a 7 m vault and a nave under a 20 m vault are different spaces even
   where the arcade between them is wide open: a step between nodes whose heights differ by a
-  factor of :data:`HEADROOM_RATIO` or more is raised to ``1 - lower / higher``.
+  factor of :data:`HEADROOM_RATIO` or more is raised to ``1 - lower / higher``, and to at
+  least :data:`HEADROOM_LEVEL`, above the default cut: at 1.5-1.8 times ``1 - lower / higher``
+  alone is 0.33-0.45, and generated basilicas with aisles 1.6-1.7 times lower than the nave
+  joined them at the default cut (docs/regions.md, "Basilicas").
 * *Lintel*: a node's ceiling is the median, over its voxels, of the height of the surface
   above them. An opening whose top lies at least ``lintel`` voxels below the ceilings of the
   nodes on both sides is a boundary: its step is raised to :data:`LINTEL_LEVEL`.
@@ -33,6 +36,8 @@ from .constriction import incident_portals
 
 #: Heights differing by this factor or more make a boundary (level ``1 - lower / higher``).
 HEADROOM_RATIO = 1.5
+#: The least level of a step between nodes whose heights differ by HEADROOM_RATIO or more.
+HEADROOM_LEVEL = 0.5
 #: The level of a step that passes under a lintel.
 LINTEL_LEVEL = 0.75
 #: The lintel depth in world units, taken as metres (Blender's), as in VoxIR.
@@ -168,7 +173,7 @@ def headroom_levels(left, right, level, voxel_count, labels, portals, lintel=Non
         if out[s] > 0 and cross:
             lo, hi = sorted((_median(sa), _median(sb)))
             if lo > 0 and hi >= HEADROOM_RATIO * lo:
-                out[s] = max(out[s], 1.0 - lo / hi)
+                out[s] = max(out[s], 1.0 - lo / hi, HEADROOM_LEVEL)
             top = int(tops[cross].max())
             if lintel is not None and top >= 0 and top <= min(_median(ca), _median(cb)) - lintel:
                 out[s] = max(out[s], LINTEL_LEVEL)

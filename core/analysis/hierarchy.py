@@ -38,8 +38,8 @@ The rule (measured on the sample scenes, ``bench/regions.py``, docs/regions.md):
    between the two spaces, which sees an arch under a low ceiling or an arcade that the
    ball ratio does not.
 6. *Headroom and lintels* (:mod:`core.analysis.headroom`): a passage step between nodes whose
-   median column heights differ by 1.5 times or more is raised to ``1 - lower / higher`` (an
-   aisle beside a nave), and one through an opening whose top lies 0.2 m or more below both
+   median column heights differ by 1.5 times or more is raised to ``1 - lower / higher``, at
+   least 0.5 (an aisle beside a nave), and one through an opening whose top lies 0.2 m or more below both
    nodes' median ceilings (a lintel) to 0.75.
 
 ``cut_hierarchy(tree, merge=t)`` applies every step of level below t (so ``merge=0`` is the

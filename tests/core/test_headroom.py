@@ -65,6 +65,16 @@ def test_rooms_of_very_different_height_stay_apart_through_an_opening_as_wide_as
     assert not apart(solid, pts, merge=min(1.0, top + 0.01))
 
 
+def test_rooms_one_and_a_half_times_as_high_stay_apart_at_the_default_cut():
+    """Heights 8 and 13 voxels (1.6 times): 1 - lower / higher is 0.38, under the default 0.45; the
+    headroom step's floor (HEADROOM_LEVEL, 0.5) keeps them apart there, and a higher cut joins them."""
+    solid, pts = two_rooms(low=(8, 13), opening=(10, 8))  # the lower room's whole end is open
+    assert 1 - 8 / 13 < core.DEFAULT_MERGE < core.analysis.headroom.HEADROOM_LEVEL
+    assert apart(solid, pts)
+    assert not apart(solid, pts, merge=core.analysis.headroom.HEADROOM_LEVEL + 0.01)
+    assert core.analyze(solid, merge=0).hierarchy.level.max() == pytest.approx(core.analysis.headroom.HEADROOM_LEVEL)
+
+
 def test_the_widest_gap_cut_lies_between_the_levels_of_the_window():
     lev = [0.0, 0.0, 0.2, 0.3, 0.31, 0.6, 0.95]
     t = widest_gap_cut(lev)
