@@ -133,7 +133,7 @@ test-np2: $(VENV2)/.installed
 ## core vs C++/scipy/PoreSpy, voxelizer vs trimesh, the paper's claims, the named-space scores,
 ## the light portals' fit, the polygons stage's share and the memory figure's error, one case of the
 ## light portals' renders as a smoke run (to out/bench), and Mitsuba's path against portalpath at
-## equal time, short (docs/rendering.md)
+## equal time beside Cycles with and without path guiding, short (docs/rendering.md)
 bench: $(VENV)/.installed $(VENV)/.render-installed
 	$(PY) -m pip install --quiet -r bench/requirements.txt
 	$(PY) bench/bench_core.py --porespy-max 256
@@ -143,7 +143,7 @@ bench: $(VENV)/.installed $(VENV)/.render-installed
 	$(PY) bench/light_portals_fit.py
 	$(PY) bench/bench_extract_share.py
 	$(PY) bench/light_portals.py --quick --out out/bench
-	$(PY) bench/render_portals.py --quick --out out/bench
+	$(PY) bench/render_portals.py --quick --cycles --out out/bench
 
 ## bench-full: the long runs behind the rest of docs/ (an hour or more): the light portals' renders
 ## (every case; CSV, JSON and charts into docs/), the resolution sweep to 512, the named-space
@@ -156,7 +156,7 @@ bench-full: bench
 	$(PY) bench/regions.py --full
 	$(PY) bench/bench_scaling.py
 	$(PY) bench/bench_operator.py
-	$(PY) bench/render_portals.py --out out/bench
+	$(PY) bench/render_portals.py --cycles --out out/bench
 
 ## extension: one extension zip per platform (with its wheels) in dist/
 extension: $(VENV)/.installed

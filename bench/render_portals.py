@@ -129,17 +129,25 @@ def seconds_per_spp(mi, scene, integs, spp=32, rounds=4):
     return best
 
 
-def camera_region_mask(mi, scene, data, camera):
-    """Pixels whose first hit lies in the camera's region (the main room): where portals act."""
+def first_hit_regions(mi, scene, data, camera):
+    """The region of each pixel's first hit, looked up as the integrator does."""
     aov = mi.load_dict({"type": "aov", "aovs": "pp:position,nn:geo_normal"})
     img = np.array(mi.render(scene, integrator=aov, spp=1, seed=0), np.float64)
     p, n = img[..., -6:-3].reshape(-1, 3), img[..., -3:].reshape(-1, 3)
     n = n * np.sign(np.sum(n * (np.asarray(camera) - p), axis=1, keepdims=True))
-    mine = data.region_at([camera])[0]
     back = p - np.asarray(camera, np.float64)
     dist = np.linalg.norm(back, axis=1)
     inc = back / np.maximum(dist, 1e-12)[:, None]
-    return (data.region_at(p, n, inc, dist) == mine).reshape(img.shape[:2])
+    return data.region_at(p, n, inc, dist).reshape(img.shape[:2])
+
+
+def camera_region_mask(mi, scene, data, camera):
+    """Pixels whose first hit lies in the camera's region (the main room): where portals act."""
+    return first_hit_regions(mi, scene, data, camera) == data.region_at([camera])[0]
+
+
+def light_points(lights):
+    return [light.get("centre", light.get("position")) for light in lights if light["type"] in ("square", "point")]
 
 
 def measure(mi, scene, integ, ref, refs, budgets, repeat, tps):
@@ -151,11 +159,12 @@ def measure(mi, scene, integ, ref, refs, budgets, repeat, tps):
         runs = [timed(mi, scene, integ, spp, 100 + 17 * r + spp) for r in range(repeat)]
         err = [np.mean((img - ref) ** 2, axis=-1) - refs["var"] for img, _ in runs]
         rel = float(np.mean([np.mean(e / refs["rel_den"]) for e in err]))
+        lamp = float(np.mean([e[refs["lamp"]].sum() / max(e.sum(), 1e-30) for e in err])) if refs["lamp"].any() else 0.0
         mse = max(float(np.mean(err)), 1e-30)
         mse_main = max(float(np.mean([e[refs["mask"]].mean() for e in err])), 1e-30)
         rows.append({"budget_s": b, "spp": spp, "seconds": float(np.mean([s for _, s in runs])), "mse": mse,
                      "rmse": float(np.sqrt(mse)), "mse_main": mse_main, "rmse_main": float(np.sqrt(mse_main)),
-                     "relmse": max(rel, 1e-30)})
+                     "relmse": max(rel, 1e-30), "lamp_share": lamp})
     return rows
 
 
@@ -165,11 +174,14 @@ def run_scene(mi, name, spec, args):
     scene = mi.load_dict(osc.scene_dict(parts, camera, target, lights, size=args.size))
     ref, ref_var = reference(mi, scene, args.ref_spp)
     lum = ref.mean(axis=-1)
-    refs = {"var": ref_var, "mask": camera_region_mask(mi, scene, opm_data(ex), camera),
+    data = opm_data(ex)
+    regions = first_hit_regions(mi, scene, data, camera)
+    refs = {"var": ref_var, "mask": regions == data.region_at([camera])[0],
+            "lamp": np.isin(regions, sorted(data.emitter_regions(light_points(lights)))),
             "rel_den": lum ** 2 + (0.1 * lum.mean()) ** 2}
     out = {"scene": name, "regions": len(ex.regions), "portals": len(ex.portals), "ref_spp": args.ref_spp,
            "ref_mean": float(ref.mean()), "ref_rmse": float(np.sqrt(ref_var.mean())),
-           "main_pixels": float(refs["mask"].mean())}
+           "main_pixels": float(refs["mask"].mean()), "lamp_pixels": float(refs["lamp"].mean())}
     integs = {"path": mi.load_dict({"type": "path", "max_depth": 8})}
     for a in args.alpha:
         for target in args.target:
@@ -194,11 +206,12 @@ def ratios(out):
         for m in ("mse", "mse_main", "relmse"):
             r["ratio_" + m] = [float(np.sqrt(p[m] * p["spp"] * tp / (q[m] * q["spp"] * tq))) for p, q in pairs]
         r["ratio_equal_spp"] = [float(np.sqrt(p["mse"] * p["spp"] / (q["mse"] * q["spp"]))) for p, q in pairs]
-    # what portals cannot touch: path's squared error on the pixels outside the camera's region
-    # (guiding acts only where a region has portals toward the light); with it left as it is and
-    # the rest brought to zero, the RMSE ratio at equal samples is at most 1/sqrt(share)
-    share = [max(1e-9, 1 - out["main_pixels"] * row["mse_main"] / row["mse"]) for row in out["path"]["rows"]]
-    out["path"]["outside_share"] = [float(x) for x in share]
+    # what portals hardly touch: path's squared error on the pixels that see the lamp's own region,
+    # where portalpath samples no portal at the first vertex (only deeper vertices that wander into
+    # other regions are guided); were it left as it is and the rest brought to zero, the RMSE ratio
+    # at equal samples would be 1/sqrt(share)
+    share = [max(1e-9, row["lamp_share"]) for row in out["path"]["rows"]]
+    out["path"]["lamp_share"] = [float(x) for x in share]
     out["path"]["bound_equal_spp"] = [float(1 / np.sqrt(x)) for x in share]
     return out
 
@@ -207,9 +220,13 @@ def report(res):
     print(f"\n{res['scene']}: {res['regions']} regions, {res['portals']} portals; reference {res['ref_spp']} spp "
           f"(mean {res['ref_mean']:.4g}, its own RMSE {res['ref_rmse']:.2g}); {100 * res['main_pixels']:.0f}% of "
           "the pixels see the camera's region")
-    print("  share of path's squared error outside the camera's region: "
-          + ", ".join(f"{x:.2f}" for x in res["path"]["outside_share"]) + " (so portals gain at most "
-          + ", ".join(f"{x:.2f}" for x in res["path"]["bound_equal_spp"]) + "x at equal spp on the image)")
+    if res["lamp_pixels"] == 0:
+        print("  no pixel sees the lamp's region")
+    else:
+        print(f"  {100 * res['lamp_pixels']:.0f}% of the pixels see the lamp's region; they hold a share "
+              + ", ".join(f"{x:.2f}" for x in res["path"]["lamp_share"]) + " of path's squared error (portals "
+              "leaving them as they are and the rest noiseless: "
+              + ", ".join(f"{x:.2f}" for x in res["path"]["bound_equal_spp"]) + "x at equal spp on the image)")
     for key, r in res.items():
         if not isinstance(r, dict):
             continue
@@ -228,8 +245,8 @@ def markdown(results, load) -> str:
     """The docs' table: one row per scene and portalpath variant."""
     lines = [f"Load average at the start {load[0]:.2f} (1 min) / {load[1]:.2f} (5 min) on {os.cpu_count()} cores.", "",
              "| scene (portalpath) | portals | path µs/sample | portalpath µs/sample | budgets (s) | RMSE path/portalpath "
-             "at equal time: image | same, camera's region | relative RMSE, image | at equal spp: image |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "at equal time: image | same, camera's region | relative RMSE, image | at equal spp: image | "
+             "path's error on the lamp's region |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for res in results:
         for key, r in res.items():
             if not isinstance(r, dict) or "ratio_mse" not in r:
@@ -240,7 +257,7 @@ def markdown(results, load) -> str:
                          f"{res['path']['us_per_sample']:.2f} | "
                          f"{r['us_per_sample']:.2f} | {budgets} | {f(r['ratio_mse'])} | {f(r['ratio_mse_main'])} | "
                          f"{f(r.get('ratio_relmse', []))} | "
-                         f"{f(r['ratio_equal_spp'])} |")
+                         f"{f(r['ratio_equal_spp'])} | {f(res['path'].get('lamp_share', []))} |")
     return "\n".join(lines)
 
 
@@ -263,7 +280,12 @@ def main(argv=None):
     if args.table:
         with open(args.table, encoding="utf-8") as f:
             saved = json.load(f)
-        print(markdown([ratios(r) for r in saved["results"]], saved["load_start"]))
+        results = [ratios(r) for r in saved["results"]]
+        print(markdown(results, saved["load_start"]))
+        beside = os.path.join(os.path.dirname(os.path.abspath(args.table)), "render_cycles_guiding.json")
+        if os.path.exists(beside):  # a Cycles run written to the same folder
+            with open(beside, encoding="utf-8") as f:
+                print("\n" + side_by_side(results, json.load(f)["results"]))
         return
     args.size = (48, 36) if args.quick else (64, 48)
     args.budgets = [0.25, 1.0] if args.quick else [0.5, 1.0, 2.0, 4.0]
