@@ -1,11 +1,17 @@
 """Mitsuba 3: ``path`` against the portal-guided ``portalpath``, RMSE at equal time.
 
-    .venv/bin/python bench/render_portals.py [--quick] [--out out/bench]
+    .venv/bin/python bench/render_portals.py [--quick] [--cycles] [--scenes ...] [--target passage faces]
+                                             [--out out/bench]
+
+``--quick`` (make bench): 48 x 36 px, two budgets, the pendant door, the house and the Cornell room,
+the passage target only.
 
 Scenes: the Ajar Door sample (the only light, a 0.4 m square, in the back room; the camera in the
-main room; the door open 20 degrees, a gap of about 0.34 m), and two controls where the portals
-should not matter: the same house seen from the lit back room, and a closed Cornell-like room
-(one region, no portal). Each integrator renders at several spp budgets; its time per sample is
+main room; the door open 20 degrees, a gap of about 0.34 m), the same lit from behind the leaf
+(``ajar_door_pendant``) and by an uplighter, the Corridor (its lamp in the hall beyond three narrow
+exits), the House (one lamp upstairs, two portals from the camera's hall), and two controls where
+the portals should not matter: the ajar door seen from the lit back room, and a closed
+Cornell-like room. Each integrator renders at several spp budgets; its time per sample is
 measured first (after a warm-up render that compiles the kernel), and every budget's spp is the
 budget divided by it, so both integrators get the same seconds. RMSE is against a long ``path``
 reference (two halves of different seeds, its own noise taken out: RMSE^2 - var(reference)), over
@@ -68,6 +74,9 @@ def scenes():
             "cornell": cornell(),
             "corridor": corridor_scene(),
             "house": house_scene()}
+
+
+QUICK_SCENES = ("ajar_door_pendant", "house", "cornell")
 
 
 def corridor_scene():
@@ -267,8 +276,9 @@ def main(argv=None):
     ap.add_argument("--out", default=None, help="write render_portals.json here")
     ap.add_argument("--alpha", type=float, nargs="+", default=None)
     ap.add_argument("--repeat", type=int, default=None)
-    ap.add_argument("--target", nargs="+", default=["passage", "faces"], choices=["passage", "faces"],
-                    help="what portalpath samples: the passage boxes, the portal faces (both by default)")
+    ap.add_argument("--target", nargs="+", default=None, choices=["passage", "faces"],
+                    help="what portalpath samples: the passage boxes, the portal faces (default both; --quick: "
+                         "the passage)")
     ap.add_argument("--margin", type=float, default=4.0, help="passage box margin, voxels")
     ap.add_argument("--scenes", nargs="+", default=None)
     ap.add_argument("--threads", type=int, default=2)
@@ -292,6 +302,9 @@ def main(argv=None):
     args.ref_spp = 4096 if args.quick else 16384
     args.repeat = args.repeat or (2 if args.quick else 3)
     args.alpha = args.alpha or [0.3]
+    args.target = args.target or (["passage"] if args.quick else ["passage", "faces"])
+    if args.quick and not args.scenes:  # make bench: Veach's door, the house and a control, in about a minute
+        args.scenes = QUICK_SCENES
     args.resolution = 64
     mi = opm.register(threads=args.threads)
     load0 = os.getloadavg()
