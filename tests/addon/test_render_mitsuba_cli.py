@@ -103,3 +103,27 @@ def test_the_bridge_renders_what_cycles_renders(tmp_path):
     got = json.loads(r.stdout.strip().splitlines()[-1])
     assert abs(got["mitsuba"] / got["cycles"] - 1) < 0.1, got
     assert got["corr"] > 0.97, got
+
+
+STRIP = r"""
+import sys
+import bpy
+bpy.ops.wm.open_mainfile(filepath=sys.argv[1])
+for ob in list(bpy.data.objects):
+    if ob.type == sys.argv[2]:
+        bpy.data.objects.remove(ob)
+bpy.ops.wm.save_as_mainfile(filepath=sys.argv[3])
+"""
+
+
+@pytest.mark.parametrize("kind, message", [("CAMERA", "has no camera to render from"),
+                                           ("LIGHT", "Nothing lights the scene for Mitsuba")])
+def test_a_scene_without_a_camera_or_a_light_is_refused(tmp_path, kind, message):
+    blend = tmp_path / f"no_{kind.lower()}.blend"
+    r = subprocess.run([sys.executable, "-c", STRIP, SAMPLE, kind, str(blend)], cwd=ROOT, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0 and blend.exists(), r.stderr[-2000:]
+    out = tmp_path / "image.exr"
+    r = _run("render-mitsuba", "--blend", str(blend), "--out", str(out), "--spp", "4", tmp_path=tmp_path)
+    assert r.returncode == 1 and message in r.stderr and "Traceback" not in r.stderr, r.stderr[-2000:]
+    assert not out.exists()
