@@ -1,12 +1,17 @@
 """Exports of a run: PLY and JSON (the core's writers, :mod:`core.io`), glTF and USD (Blender's
-exporters, applied to the portal objects of the OpenPortals collection)."""
+exporters, applied to the portal objects of the OpenPortals collection). JSON also writes the
+label grid as OpenVDB (``portals.vdb``, :mod:`core.io.vdb`) where Blender's Python has it."""
 
 import contextlib
+import importlib
+import importlib.util
 import os
+import sys
 
 import bpy
 
 from .. import core
+from ..core.io.vdb import write_labels_vdb
 from . import objects
 
 FORMATS = ("ply", "json", "gltf", "usd")
@@ -66,6 +71,22 @@ def export_usd(scene, path):
     return path
 
 
+def openvdb_module():
+    """Blender's OpenVDB Python module (``openvdb``, ``pyopenvdb`` before Blender 4.1), or None.
+    The bpy module keeps it in its bundled Python's site-packages, which is then added to
+    ``sys.path``."""
+    for name in ("openvdb", "pyopenvdb"):
+        if importlib.util.find_spec(name) is not None:
+            return importlib.import_module(name)
+    ver = f"python{sys.version_info.major}.{sys.version_info.minor}"
+    bundled = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib", ver, "site-packages")
+    if not os.path.isdir(bundled):
+        return None
+    if bundled not in sys.path:
+        sys.path.append(bundled)
+    return importlib.import_module("openvdb") if importlib.util.find_spec("openvdb") is not None else None
+
+
 def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem="portals"):
     """Write the requested formats into ``out_dir``; returns {format: path}. ``json`` also writes
     ``stem.npz`` (:func:`core.io.export`, docs/rendering.md). glTF and USD need the run's objects
@@ -79,6 +100,9 @@ def export_all(scene, extraction, out_dir, formats=("ply", "json", "gltf"), stem
         out["ply"] = core.io.write_ply(os.path.join(out_dir, stem + ".ply"), extraction)
     if "json" in formats:  # the region graph, and beside it the grid and faces a renderer reads
         out.update(core.io.export(extraction, out_dir, stem))
+        vdb = openvdb_module()
+        if vdb is not None:  # and the label grid as a volume, where Blender has OpenVDB
+            out["vdb"] = write_labels_vdb(extraction, os.path.join(out_dir, stem + ".vdb"), vdb)
     if "gltf" in formats and extraction.portals:
         out["gltf"] = export_gltf(scene, os.path.join(out_dir, stem + ".gltf"))
     if "usd" in formats and extraction.portals:

@@ -165,3 +165,44 @@ def test_under_a_photographed_sun_no_portal_is_made_unless_the_sun_becomes_a_lam
              "'SUNS', sum(o.type == 'LIGHT' and o.data.type == 'SUN' for o in bpy.data.objects))")
     r = subprocess.run([sys.executable, "-c", check, str(out)], capture_output=True, text=True, timeout=120)
     assert "PORTALS 4 SUNS 1" in r.stdout, (r.stdout[-500:], r.stderr[-2000:])
+
+
+VDB_CHECK = r"""
+import json, os, sys
+import bpy
+import numpy as np
+sys.path.append(os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib",
+                             f"python{sys.version_info.major}.{sys.version_info.minor}", "site-packages"))
+try:
+    import openvdb
+except ImportError:
+    import pyopenvdb as openvdb
+a = np.load(sys.argv[1] + "/portals.npz")
+g = openvdb.read(sys.argv[1] + "/portals.vdb", "labels")
+got = np.zeros(a["labels"].shape, np.int32)
+g.copyToArray(got)
+centre = np.asarray(g.transform.indexToWorld((1, 2, 3)))
+want = a["origin"] + a["voxel_size"] * (np.array([1, 2, 3]) + 0.5)
+print(json.dumps({"same": bool(np.array_equal(got, a["labels"])), "frame": float(np.abs(centre - want).max()),
+                  "regions": int(a["labels"].max())}))
+"""
+
+
+def test_the_json_export_writes_the_label_grid_as_openvdb(tmp_path):
+    """Where Blender's Python has OpenVDB, ``portals.vdb`` holds the NPZ's labels on the same frame."""
+    out = tmp_path / "x"
+    r = _run("tools.openportals", "extract", "--blend", SAMPLE, "--resolution", "48", "--formats", "json",
+             "--out", str(out), tmp_path=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    import glob
+    import importlib.util
+    package = os.path.dirname(importlib.util.find_spec("bpy").origin)
+    bundled = glob.glob(os.path.join(package, "*", "python", "lib", "python*", "site-packages", "*openvdb*"))
+    if not bundled:
+        assert not (out / "portals.vdb").exists()
+        pytest.skip("this Blender's Python has no OpenVDB module")
+    assert (out / "portals.vdb").exists(), bundled
+    r = subprocess.run([sys.executable, "-c", VDB_CHECK, str(out)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    got = json.loads(r.stdout.strip().splitlines()[-1])
+    assert got["same"] and got["frame"] < 1e-9 and got["regions"] >= 2, got
