@@ -48,9 +48,9 @@ def test_the_aisles_are_regions_apart_from_the_nave_at_every_resolution(seed):
         assert sorted(map(sorted, aisles)) == [["north_aisle"], ["south_aisle"]], (resolution, part)
 
 
-@pytest.mark.xfail(strict=True, reason="a transept arm splits off the nave at 128, 192 and 224 only (at 160 and "
-                   "256 it joins the crossing at level 0.40, under the 0.45 cut; at 192 it joins the aisle first, "
-                   "at 0.59); docs/regions.md, 'Basilicas'")
+@pytest.mark.xfail(strict=True, reason="a transept arm splits off the nave at 128, 192 and 224 only: its ball-ratio "
+                   "level to the aisle (0.357 at 192) is under the one to the crossing (0.417), so it joins the aisle "
+                   "first and the headroom raises that step afterwards; docs/regions.md, 'Basilicas'")
 def test_the_partition_of_a_basilica_is_the_same_at_every_resolution():
     scene = basilicas.random_basilica(np.random.default_rng(8))
     assert len({_partition(scene, r) for r in RESOLUTIONS}) == 1
