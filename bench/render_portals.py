@@ -280,6 +280,7 @@ def main(argv=None):
                     help="what portalpath samples: the passage boxes, the portal faces (default both; --quick: "
                          "the passage)")
     ap.add_argument("--margin", type=float, default=4.0, help="passage box margin, voxels")
+    ap.add_argument("--size", type=int, nargs=2, default=None, help="image size (default 64 48; --quick 48 36)")
     ap.add_argument("--scenes", nargs="+", default=None)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--cycles", action="store_true",
@@ -297,7 +298,7 @@ def main(argv=None):
             with open(beside, encoding="utf-8") as f:
                 print("\n" + side_by_side(results, json.load(f)["results"]))
         return
-    args.size = (48, 36) if args.quick else (64, 48)
+    args.size = tuple(args.size) if args.size else ((48, 36) if args.quick else (64, 48))
     args.budgets = [0.25, 1.0] if args.quick else [0.5, 1.0, 2.0, 4.0]
     args.ref_spp = 4096 if args.quick else 16384
     args.repeat = args.repeat or (2 if args.quick else 3)
@@ -326,7 +327,8 @@ def main(argv=None):
     if args.cycles:
         out = args.out or os.path.join(ROOT, "out", "bench")
         cmd = [sys.executable, os.path.join(ROOT, "bench", "render_cycles_guiding.py"), "--out", out,
-               "--scenes", *[r["scene"] for r in results]] + (["--quick"] if args.quick else [])
+               "--size", *map(str, args.size), "--scenes", *[r["scene"] for r in results]] + (
+            ["--quick"] if args.quick else [])
         subprocess.run(cmd, check=True)  # a process of its own: bpy and Mitsuba each bring an LLVM
         with open(os.path.join(out, "render_cycles_guiding.json"), encoding="utf-8") as f:
             print("\n" + side_by_side(results, json.load(f)["results"]))
