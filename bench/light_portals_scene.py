@@ -108,8 +108,9 @@ def build(sample, *, world="uniform", lamp=False, hdri=None):
     return scene
 
 
-def configure(scene, samples, *, size=(96, 72), seed=0, threads=1):
-    """Cycles on the CPU, fixed seed, no denoising, no adaptive sampling, a fixed thread count."""
+def configure(scene, samples, *, size=(96, 72), seed=0, threads=1, bounces=None):
+    """Cycles on the CPU, fixed seed, no denoising, no adaptive sampling, a fixed thread count;
+    6 bounces (Cycles' own diffuse limit, 4, kept), or ``bounces`` of every kind when given."""
     scene.render.engine = "CYCLES"
     c = scene.cycles
     c.device = "CPU"
@@ -117,7 +118,9 @@ def configure(scene, samples, *, size=(96, 72), seed=0, threads=1):
     c.seed = seed
     c.use_denoising = False
     c.use_adaptive_sampling = False
-    c.max_bounces = 6
+    c.max_bounces = 6 if bounces is None else bounces
+    if bounces is not None:
+        c.diffuse_bounces = bounces
     scene.render.resolution_x, scene.render.resolution_y = size
     scene.render.resolution_percentage = 100
     scene.render.threads_mode = "FIXED"

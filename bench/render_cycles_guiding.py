@@ -88,24 +88,9 @@ def build(spec):
 def render(scene, spp, seed, size, guiding):
     """(linear RGB (h, w, 3), CPU seconds) of one render: light_portals_scene's Cycles settings
     with 7 bounces, guiding on or off."""
-    import tempfile
-    import time
     scene.cycles.use_guiding = bool(guiding)
-    S.configure(scene, spp, size=size, seed=seed, threads=1)
-    scene.cycles.max_bounces = scene.cycles.diffuse_bounces = 7
-    fd, path = tempfile.mkstemp(suffix=".exr")
-    os.close(fd)
-    scene.render.filepath = path
-    with S.one_core(1):
-        c = time.process_time()
-        bpy.ops.render.render(write_still=True)
-        cpu = time.process_time() - c
-    img = bpy.data.images.load(path)
-    w, h = img.size
-    px = np.array(img.pixels[:], np.float64).reshape(h, w, 4)[::-1, :, :3]
-    bpy.data.images.remove(img)
-    os.remove(path)
-    return px, cpu
+    img, _, cpu = S.render(scene, spp, seed=seed, size=size, threads=1, bounces=7)
+    return np.asarray(img, np.float64), cpu
 
 
 def reference(scene, spp, size, chunk=1024):

@@ -150,11 +150,6 @@ def first_hit_regions(mi, scene, data, camera):
     return data.region_at(p, n, inc, dist).reshape(img.shape[:2])
 
 
-def camera_region_mask(mi, scene, data, camera):
-    """Pixels whose first hit lies in the camera's region (the main room): where portals act."""
-    return first_hit_regions(mi, scene, data, camera) == data.region_at([camera])[0]
-
-
 def light_points(lights):
     return [light.get("centre", light.get("position")) for light in lights if light["type"] in ("square", "point")]
 
