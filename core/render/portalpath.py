@@ -68,8 +68,8 @@ class PortalPathIntegrator(mi.SamplingIntegrator):
     for any direction: for the passage boxes, :math:`(t_1^3 - t_0^3) / 3V` over the ray's chord
     through each box; for the faces, :math:`p_A\,t^2/|\cos\theta|` summed over every crossing of
     the ray with the faces (merged into rectangles, intersected analytically). So the estimator is
-    unbiased (docs/rendering.md). The region of a vertex is the label half a voxel off the surface
-    (then 1.5, 2.5 voxels), else back along the incoming ray, in the exported grid.
+    unbiased (docs/rendering.md). The region of a vertex is the label one voxel off the surface,
+    else two voxels back along the incoming ray, in the exported grid.
 
     .. tabs::
 

@@ -206,7 +206,7 @@ class PortalData:
 # Where a vertex's region is looked up, in voxels: off the surface on the side the ray came from,
 # then back along the incoming ray (which crossed empty space). On 20 000 random rays in the ajar
 # door at resolution 64, these two probes find a region for 97.4 % of the hits; the earlier six
-# (0.5, 1.5, 2.5 along each) for 98.2 %, at 0.18 us a sample more (of 0.87).
+# (0.5, 1.5, 2.5 along each) for 98.2 % (docs/rendering.md, "The estimator").
 LOOKUP_NORMAL = (1.0,)
 LOOKUP_BACK = (2.0,)
 
