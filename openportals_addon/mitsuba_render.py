@@ -19,6 +19,7 @@ import bpy
 import numpy as np
 
 from .. import core
+from . import scene as scene_mod
 from . import session
 
 SKIPPED_LIGHTS = ("SUN", "SPOT")
@@ -143,8 +144,7 @@ def render_mitsuba(context, scene, out, options=RenderOptions(), **overrides) ->
     from ..core.render.portals import PortalData
     settings, v, t, info = session.prepare(context, scene, **overrides)
     view = camera_view(scene)
-    view_layer = context.view_layer if context is not None and context.scene == scene else scene.view_layers[0]
-    lights, skipped = lights_of(scene, view_layer)
+    lights, skipped = lights_of(scene, scene_mod.view_layer_of(context, scene))
     background = world_colour(scene)
     if background is not None and background.max() > 0:
         lights.append({"type": "constant", "radiance": background})
